@@ -1,0 +1,115 @@
+//! Aerodynamic forces and moments from non-dimensional coefficients.
+//!
+//! `CL = CL(α) + CL_δe δe + (c̄/2V)(CL_q q + CL_α̇ α̇)`, past the stall the table itself falls;
+//! `CD = CD₀ + k CL² + CD_β|β| + CD_stall·max(0, |α| − α_stall)`;
+//! `CY = CY_β β + CY_δr δr + (b/2V)(CY_p p + CY_r r)`;
+//! `Cl = Cl_β β + Cl_δa δa + Cl_δr δr + (b/2V)(Cl_p p + Cl_r r)`;
+//! `Cm = Cm₀ + Cm_α α + Cm_δe δe + (c̄/2V)(Cm_q q + Cm_α̇ α̇)`;
+//! `Cn = Cn_β β + Cn_δa δa + Cn_δr δr + (b/2V)(Cn_p p + Cn_r r)`.
+//! Lift acts normal to the velocity in the body x–z plane, drag against the velocity, side
+//! force along body y; moments about the centre of gravity in body axes.
+
+use super::model::AircraftModel;
+use nalgebra::Vector3;
+
+/// Surface deflections in rad (signs as in [`super::model::AeroCoefficients`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Deflections {
+    pub elevator_rad: f64,
+    pub aileron_rad: f64,
+    pub rudder_rad: f64,
+}
+
+/// Air-relative flow angles and dynamic pressure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flow {
+    pub airspeed_mps: f64,
+    pub alpha_rad: f64,
+    pub beta_rad: f64,
+    pub dynamic_pressure_pa: f64,
+}
+
+/// Below this airspeed (m/s) the rate terms are evaluated at this speed (no division by zero).
+const MIN_AIRSPEED_FOR_RATES_MPS: f64 = 1.0;
+
+impl Flow {
+    pub fn from_body_velocity(velocity_body_mps: &Vector3<f64>, density_kgpm3: f64) -> Flow {
+        let airspeed = velocity_body_mps.norm();
+        let (u, v, w) = (
+            velocity_body_mps.x,
+            velocity_body_mps.y,
+            velocity_body_mps.z,
+        );
+        let beta = if airspeed > 1e-9 {
+            (v / airspeed).clamp(-1.0, 1.0).asin()
+        } else {
+            0.0
+        };
+        Flow {
+            airspeed_mps: airspeed,
+            alpha_rad: w.atan2(u),
+            beta_rad: beta,
+            dynamic_pressure_pa: 0.5 * density_kgpm3 * airspeed * airspeed,
+        }
+    }
+}
+
+/// Aerodynamic force (N) and moment (N·m), body axes.
+pub fn forces_and_moments(
+    model: &AircraftModel,
+    flow: &Flow,
+    rates_body_radps: &Vector3<f64>,
+    alpha_dot_radps: f64,
+    deflections: &Deflections,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let a = &model.file.aero;
+    let g = &model.file.geometry;
+    let (alpha, beta) = (flow.alpha_rad, flow.beta_rad);
+    let v = flow.airspeed_mps.max(MIN_AIRSPEED_FOR_RATES_MPS);
+    let (p, q, r) = (rates_body_radps.x, rates_body_radps.y, rates_body_radps.z);
+    let chord_factor = g.mean_chord_m / (2.0 * v);
+    let span_factor = g.wing_span_m / (2.0 * v);
+    let (de, da, dr) = (
+        deflections.elevator_rad,
+        deflections.aileron_rad,
+        deflections.rudder_rad,
+    );
+
+    let cl = a.lift_alpha_table.eval(alpha)
+        + a.lift_elevator_per_rad * de
+        + chord_factor * (a.lift_q_per_rad * q + a.lift_alpha_dot_per_rad * alpha_dot_radps);
+    let cd = a.drag_zero_lift
+        + a.drag_induced_factor * cl * cl
+        + a.drag_beta_per_rad * beta.abs()
+        + a.drag_post_stall_per_rad * (alpha.abs() - model.alpha_stall_rad).max(0.0);
+    let cy = a.side_beta_per_rad * beta
+        + a.side_rudder_per_rad * dr
+        + span_factor * (a.side_p_per_rad * p + a.side_r_per_rad * r);
+    let c_roll = a.roll_beta_per_rad * beta
+        + a.roll_aileron_per_rad * da
+        + a.roll_rudder_per_rad * dr
+        + span_factor * (a.roll_p_per_rad * p + a.roll_r_per_rad * r);
+    let c_pitch = a.pitch_zero_lift
+        + a.pitch_alpha_per_rad * alpha
+        + a.pitch_elevator_per_rad * de
+        + chord_factor * (a.pitch_q_per_rad * q + a.pitch_alpha_dot_per_rad * alpha_dot_radps);
+    let c_yaw = a.yaw_beta_per_rad * beta
+        + a.yaw_aileron_per_rad * da
+        + a.yaw_rudder_per_rad * dr
+        + span_factor * (a.yaw_p_per_rad * p + a.yaw_r_per_rad * r);
+
+    let qs = flow.dynamic_pressure_pa * g.wing_area_m2;
+    let (sa, ca) = alpha.sin_cos();
+    let (sb, cb) = beta.sin_cos();
+    // Unit vectors in body axes: along the velocity, and the lift direction.
+    let along_velocity = Vector3::new(ca * cb, sb, sa * cb);
+    let lift_direction = Vector3::new(sa, 0.0, -ca);
+    let force = qs * (-cd * along_velocity + cl * lift_direction + Vector3::new(0.0, cy, 0.0));
+    let moment = qs
+        * Vector3::new(
+            g.wing_span_m * c_roll,
+            g.mean_chord_m * c_pitch,
+            g.wing_span_m * c_yaw,
+        );
+    (force, moment)
+}

@@ -1,0 +1,268 @@
+//! Nonlinear 6-DOF rigid-body equations of motion in body axes over a flat, non-rotating
+//! Earth (NED), quaternion attitude, integrated with classical RK4 at a fixed step.
+//!
+//! `v̇ = F/m + Rᵀg − ω × v`, `ω̇ = I⁻¹(M − ω × Iω)`, `q̇ = ½ q ⊗ (0, ω)`, `ṗ = R v`,
+//! plus the engine power lag and the propeller speed (see [`super::propulsion`]).
+//! The α̇ used by the `α̇` derivatives is taken from the previous step's derivative and held
+//! through the RK4 stages, so the equations stay explicit.
+
+use super::aero::{self, Deflections, Flow};
+use super::atmosphere::{density_kgpm3, geopotential_altitude_m};
+use super::model::AircraftModel;
+use super::propulsion;
+use crate::frames::STANDARD_GRAVITY_MPS2;
+use nalgebra::{Quaternion, SVector, UnitQuaternion, Vector3};
+
+/// Pilot controls, normalised.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Controls {
+    /// 0 (idle) … 1 (full).
+    pub throttle: f64,
+    /// −1 (full pull, nose up) … +1 (full push, nose down).
+    pub elevator: f64,
+    /// −1 (roll left) … +1 (roll right).
+    pub aileron: f64,
+    /// −1 (nose left) … +1 (nose right).
+    pub rudder: f64,
+}
+
+impl Controls {
+    /// Clamped to the valid ranges; a non-finite value becomes neutral (0), documented as the
+    /// safe fallback for live inputs.
+    pub fn sanitized(self) -> Controls {
+        let clean = |v: f64, lo: f64, hi: f64| if v.is_finite() { v.clamp(lo, hi) } else { 0.0 };
+        Controls {
+            throttle: clean(self.throttle, 0.0, 1.0),
+            elevator: clean(self.elevator, -1.0, 1.0),
+            aileron: clean(self.aileron, -1.0, 1.0),
+            rudder: clean(self.rudder, -1.0, 1.0),
+        }
+    }
+}
+
+/// The aircraft's state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AircraftState {
+    /// Centre of gravity, north-east-down from the origin (m). Altitude is `−z`.
+    pub position_ned_m: Vector3<f64>,
+    /// Velocity of the cg relative to the air (no wind: to the ground), body axes (m/s).
+    pub velocity_body_mps: Vector3<f64>,
+    /// `ned_from_body`.
+    pub attitude: UnitQuaternion<f64>,
+    pub rates_body_radps: Vector3<f64>,
+    pub engine_power_w: f64,
+    pub prop_speed_rps: f64,
+    /// Held α̇ for the α̇ aerodynamic derivatives (rad/s).
+    pub alpha_dot_radps: f64,
+}
+
+const STATE_LEN: usize = 15;
+type StateVector = SVector<f64, STATE_LEN>;
+
+impl AircraftState {
+    fn to_vector(self) -> StateVector {
+        let q = self.attitude.quaternion();
+        let mut v = StateVector::zeros();
+        v.fixed_rows_mut::<3>(0).copy_from(&self.position_ned_m);
+        v.fixed_rows_mut::<3>(3).copy_from(&self.velocity_body_mps);
+        v[6] = q.w;
+        v[7] = q.i;
+        v[8] = q.j;
+        v[9] = q.k;
+        v.fixed_rows_mut::<3>(10).copy_from(&self.rates_body_radps);
+        v[13] = self.engine_power_w;
+        v[14] = self.prop_speed_rps;
+        v
+    }
+
+    fn from_vector(v: &StateVector, alpha_dot_radps: f64) -> Self {
+        AircraftState {
+            position_ned_m: v.fixed_rows::<3>(0).into(),
+            velocity_body_mps: v.fixed_rows::<3>(3).into(),
+            attitude: UnitQuaternion::new_normalize(Quaternion::new(v[6], v[7], v[8], v[9])),
+            rates_body_radps: v.fixed_rows::<3>(10).into(),
+            engine_power_w: v[13],
+            prop_speed_rps: v[14],
+            alpha_dot_radps,
+        }
+    }
+
+    pub fn altitude_m(&self) -> f64 {
+        -self.position_ned_m.z
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.to_vector().iter().all(|v| v.is_finite())
+    }
+}
+
+/// What the rest of the pipeline reads from the aircraft at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AircraftOutputs {
+    /// Specific force at the pilot's head, body axes (m/s²):
+    /// `f_pilot = f_cg + ω̇ × r + ω × (ω × r)`.
+    pub specific_force_pilot_mps2: Vector3<f64>,
+    pub rates_body_radps: Vector3<f64>,
+    pub airspeed_mps: f64,
+    pub alpha_rad: f64,
+    pub beta_rad: f64,
+    pub altitude_m: f64,
+    pub climb_mps: f64,
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    pub yaw_rad: f64,
+    pub thrust_n: f64,
+}
+
+/// Time derivative of the state and the quantities computed on the way.
+struct Evaluation {
+    derivative: StateVector,
+    specific_force_cg_mps2: Vector3<f64>,
+    angular_accel_radps2: Vector3<f64>,
+    flow: Flow,
+    thrust_n: f64,
+    velocity_ned_mps: Vector3<f64>,
+}
+
+/// Deflections (rad) for normalised commands.
+pub fn deflections(model: &AircraftModel, controls: &Controls) -> Deflections {
+    let elevator_rad = if controls.elevator >= 0.0 {
+        controls.elevator * model.elevator_max_down_rad
+    } else {
+        controls.elevator * model.elevator_max_up_rad
+    };
+    Deflections {
+        elevator_rad,
+        aileron_rad: controls.aileron * model.aileron_max_rad,
+        // Positive deflection yaws the nose left in the coefficient convention.
+        rudder_rad: -controls.rudder * model.rudder_max_rad,
+    }
+}
+
+fn evaluate(model: &AircraftModel, state: &AircraftState, controls: &Controls) -> Evaluation {
+    let altitude = state.altitude_m();
+    let rho = density_kgpm3(geopotential_altitude_m(altitude));
+    let flow = Flow::from_body_velocity(&state.velocity_body_mps, rho);
+    let w = state.rates_body_radps;
+    let (aero_force, aero_moment) = aero::forces_and_moments(
+        model,
+        &flow,
+        &w,
+        state.alpha_dot_radps,
+        &deflections(model, controls),
+    );
+    let prop = propulsion::evaluate(
+        model,
+        controls.throttle,
+        rho,
+        flow.airspeed_mps,
+        state.prop_speed_rps,
+        state.engine_power_w,
+    );
+    let force = aero_force + Vector3::new(prop.thrust_n, 0.0, 0.0);
+    let specific_force = force / model.mass_kg;
+    let gravity_body =
+        state
+            .attitude
+            .inverse_transform_vector(&Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2));
+    let v = state.velocity_body_mps;
+    let v_dot = specific_force + gravity_body - w.cross(&v);
+    let i = &model.inertia_kgm2;
+    let w_dot = model.inertia_inv * (aero_moment - w.cross(&(i * w)));
+    let q = state.attitude.quaternion();
+    let q_dot = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
+    let velocity_ned = state.attitude.transform_vector(&v);
+
+    let mut d = StateVector::zeros();
+    d.fixed_rows_mut::<3>(0).copy_from(&velocity_ned);
+    d.fixed_rows_mut::<3>(3).copy_from(&v_dot);
+    d[6] = q_dot.w;
+    d[7] = q_dot.i;
+    d[8] = q_dot.j;
+    d[9] = q_dot.k;
+    d.fixed_rows_mut::<3>(10).copy_from(&w_dot);
+    d[13] = prop.engine_power_dot_wps;
+    d[14] = prop.prop_speed_dot_rps2;
+    Evaluation {
+        derivative: d,
+        specific_force_cg_mps2: specific_force,
+        angular_accel_radps2: w_dot,
+        flow,
+        thrust_n: prop.thrust_n,
+        velocity_ned_mps: velocity_ned,
+    }
+}
+
+/// The aircraft: model, state, and the fixed-step integrator.
+#[derive(Debug, Clone)]
+pub struct Aircraft {
+    pub model: AircraftModel,
+    pub state: AircraftState,
+}
+
+impl Aircraft {
+    pub fn new(model: AircraftModel, state: AircraftState) -> Self {
+        Aircraft { model, state }
+    }
+
+    /// Outputs at the current state for these controls (no time passes).
+    pub fn outputs(&self, controls: &Controls) -> AircraftOutputs {
+        let ev = evaluate(&self.model, &self.state, &controls.sanitized());
+        self.outputs_from(&ev)
+    }
+
+    /// Time derivatives of (u, w, q, n) at the current state: what trim drives to zero.
+    pub(crate) fn trim_residual(&self, controls: &Controls) -> [f64; 4] {
+        let d = evaluate(&self.model, &self.state, controls).derivative;
+        [d[3], d[5], d[11], d[14]]
+    }
+
+    fn outputs_from(&self, ev: &Evaluation) -> AircraftOutputs {
+        let w = self.state.rates_body_radps;
+        let r = self.model.pilot_position_m;
+        let (roll, pitch, yaw) = self.state.attitude.euler_angles();
+        AircraftOutputs {
+            specific_force_pilot_mps2: ev.specific_force_cg_mps2
+                + ev.angular_accel_radps2.cross(&r)
+                + w.cross(&w.cross(&r)),
+            rates_body_radps: w,
+            airspeed_mps: ev.flow.airspeed_mps,
+            alpha_rad: ev.flow.alpha_rad,
+            beta_rad: ev.flow.beta_rad,
+            altitude_m: self.state.altitude_m(),
+            climb_mps: -ev.velocity_ned_mps.z,
+            roll_rad: roll,
+            pitch_rad: pitch,
+            yaw_rad: yaw,
+            thrust_n: ev.thrust_n,
+        }
+    }
+
+    /// Returns the outputs at the start of the step (time t), then advances the state to
+    /// t + dt with RK4 under constant controls.
+    pub fn step(&mut self, controls: &Controls, dt_s: f64) -> AircraftOutputs {
+        let controls = controls.sanitized();
+        let m = &self.model;
+        let k1_eval = evaluate(m, &self.state, &controls);
+        let outputs = self.outputs_from(&k1_eval);
+        let alpha_dot = self.state.alpha_dot_radps;
+        let x0 = self.state.to_vector();
+        let k1 = k1_eval.derivative;
+        let stage = |x: StateVector| {
+            evaluate(m, &AircraftState::from_vector(&x, alpha_dot), &controls).derivative
+        };
+        let k2 = stage(x0 + k1 * (0.5 * dt_s));
+        let k3 = stage(x0 + k2 * (0.5 * dt_s));
+        let k4 = stage(x0 + k3 * dt_s);
+        let x1 = x0 + (k1 + (k2 + k3) * 2.0 + k4) * (dt_s / 6.0);
+        // α̇ = (u ẇ − w u̇)/(u² + w²) from the start-of-step derivative.
+        let (u, w) = (
+            self.state.velocity_body_mps.x,
+            self.state.velocity_body_mps.z,
+        );
+        let uw2 = (u * u + w * w).max(1e-6);
+        let new_alpha_dot = (u * k1[5] - w * k1[3]) / uw2;
+        self.state = AircraftState::from_vector(&x1, new_alpha_dot);
+        outputs
+    }
+}

@@ -1,0 +1,13 @@
+//! The built-in aircraft: a nonlinear 6-DOF rigid body with aerodynamics from non-dimensional
+//! coefficients, the ISA atmosphere, a piston engine with a fixed-pitch propeller, and trim.
+
+pub mod aero;
+pub mod atmosphere;
+pub mod dynamics;
+pub mod model;
+pub mod propulsion;
+pub mod trim;
+
+pub use dynamics::{Aircraft, AircraftOutputs, AircraftState, Controls};
+pub use model::AircraftModel;
+pub use trim::{Trim, trim};

@@ -1,0 +1,63 @@
+//! Piston engine and fixed-pitch propeller.
+//!
+//! Engine: commanded shaft power `P_cmd = P_max · σ_lapse · τ(throttle)` with the Gagg–Ferrar
+//! lapse `σ_lapse = σ − (1 − σ)/7.55` (σ = ρ/ρ₀) and torque fraction
+//! `τ = idle + (1 − idle)·throttle`; actual power follows with a first-order lag
+//! `Ṗ = (P_cmd − P)/T_engine`. Engine torque at the rated speed is `Q_e = P/(2π n_rated)`
+//! (a piston engine's torque is roughly constant with rpm at fixed throttle).
+//! Propeller: `J = V/(nD)`, `T = C_T(J) ρ n² D⁴`, `P_prop = C_P(J) ρ n³ D⁵`,
+//! `Q_p = P_prop/(2πn)`; shaft speed `I·2π·ṅ = Q_e − Q_p` (reference sheet §6.3).
+
+use super::atmosphere::SEA_LEVEL_DENSITY_KGPM3;
+use super::model::AircraftModel;
+use std::f64::consts::TAU;
+
+/// Propeller speed below which the advance ratio is evaluated at this speed (rev/s).
+const MIN_PROP_SPEED_RPS: f64 = 1.0;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PropulsionOutput {
+    pub thrust_n: f64,
+    /// Time derivative of the propeller speed (rev/s²).
+    pub prop_speed_dot_rps2: f64,
+    /// Time derivative of engine power (W/s).
+    pub engine_power_dot_wps: f64,
+}
+
+/// Commanded engine power (W) for a throttle setting 0…1 at an air density.
+pub fn commanded_power_w(model: &AircraftModel, throttle: f64, density_kgpm3: f64) -> f64 {
+    let e = &model.file.engine;
+    let sigma = density_kgpm3 / SEA_LEVEL_DENSITY_KGPM3;
+    let lapse = (sigma - (1.0 - sigma) / 7.55).max(0.0);
+    let torque_fraction = e.idle_torque_fraction + (1.0 - e.idle_torque_fraction) * throttle;
+    e.max_power_w * lapse * torque_fraction
+}
+
+/// Thrust (N) and the state derivatives of the engine and propeller.
+pub fn evaluate(
+    model: &AircraftModel,
+    throttle: f64,
+    density_kgpm3: f64,
+    airspeed_mps: f64,
+    prop_speed_rps: f64,
+    engine_power_w: f64,
+) -> PropulsionOutput {
+    let e = &model.file.engine;
+    let p = &model.file.propeller;
+    let d = p.diameter_m;
+    let n = prop_speed_rps.max(MIN_PROP_SPEED_RPS);
+    let advance_ratio = airspeed_mps.max(0.0) / (n * d);
+    let d2 = d * d;
+    let d4 = d2 * d2;
+    let ct = p.thrust_coefficient_table.eval(advance_ratio);
+    let cp = p.power_coefficient_table.eval(advance_ratio);
+    let thrust_n = ct * density_kgpm3 * n * n * d4;
+    let prop_torque_nm = cp * density_kgpm3 * n * n * d4 * d / TAU;
+    let engine_torque_nm = engine_power_w / (TAU * e.rated_rpm / 60.0);
+    PropulsionOutput {
+        thrust_n,
+        prop_speed_dot_rps2: (engine_torque_nm - prop_torque_nm) / (TAU * p.inertia_kgm2),
+        engine_power_dot_wps: (commanded_power_w(model, throttle, density_kgpm3) - engine_power_w)
+            / e.power_time_constant_s,
+    }
+}

@@ -1,0 +1,152 @@
+//! Frame conventions shared by every stage: x forward, y right, z down; Euler angles roll φ,
+//! pitch θ, yaw ψ in Z-Y-X order, `R = Rz(ψ)·Ry(θ)·Rx(φ)` (rotates body/cab vectors into the
+//! parent frame).
+
+use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
+
+/// Standard gravity g₀ (m/s²).
+pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
+
+/// `parent_from_body` for Euler angles (rad), Z-Y-X order.
+pub fn rotation_zyx(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Matrix3<f64> {
+    let (sf, cf) = roll_rad.sin_cos();
+    let (st, ct) = pitch_rad.sin_cos();
+    let (sp, cp) = yaw_rad.sin_cos();
+    Matrix3::new(
+        cp * ct,
+        cp * st * sf - sp * cf,
+        cp * st * cf + sp * sf,
+        sp * ct,
+        sp * st * sf + cp * cf,
+        sp * st * cf - cp * sf,
+        -st,
+        ct * sf,
+        ct * cf,
+    )
+}
+
+/// Euler-angle rates (φ̇, θ̇, ψ̇) from body rates (p, q, r): the `T_s` matrix of the classical
+/// washout. Singular at θ = ±90°; the cosine is kept away from zero.
+pub fn euler_rates_from_body_rates(
+    roll_rad: f64,
+    pitch_rad: f64,
+    body: Vector3<f64>,
+) -> Vector3<f64> {
+    let (sf, cf) = roll_rad.sin_cos();
+    let ct = pitch_rad.cos().max(1e-6);
+    let tt = pitch_rad.sin() / ct;
+    Vector3::new(
+        body.x + sf * tt * body.y + cf * tt * body.z,
+        cf * body.y - sf * body.z,
+        (sf * body.y + cf * body.z) / ct,
+    )
+}
+
+/// Body rates (p, q, r) from Euler-angle rates: the inverse of [`euler_rates_from_body_rates`].
+pub fn body_rates_from_euler_rates(
+    roll_rad: f64,
+    pitch_rad: f64,
+    euler: Vector3<f64>,
+) -> Vector3<f64> {
+    let (sf, cf) = roll_rad.sin_cos();
+    let (st, ct) = pitch_rad.sin_cos();
+    Vector3::new(
+        euler.x - st * euler.z,
+        cf * euler.y + sf * ct * euler.z,
+        -sf * euler.y + cf * ct * euler.z,
+    )
+}
+
+/// A rigid-body pose: translation (m) and Z-Y-X Euler angles (rad). Used for the platform's
+/// pose relative to neutral, in the base frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Pose {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    pub yaw_rad: f64,
+}
+
+impl Pose {
+    pub const NEUTRAL: Pose = Pose {
+        x_m: 0.0,
+        y_m: 0.0,
+        z_m: 0.0,
+        roll_rad: 0.0,
+        pitch_rad: 0.0,
+        yaw_rad: 0.0,
+    };
+
+    pub fn from_array(v: [f64; 6]) -> Self {
+        Pose {
+            x_m: v[0],
+            y_m: v[1],
+            z_m: v[2],
+            roll_rad: v[3],
+            pitch_rad: v[4],
+            yaw_rad: v[5],
+        }
+    }
+
+    pub fn to_array(self) -> [f64; 6] {
+        [
+            self.x_m,
+            self.y_m,
+            self.z_m,
+            self.roll_rad,
+            self.pitch_rad,
+            self.yaw_rad,
+        ]
+    }
+
+    pub fn translation(&self) -> Vector3<f64> {
+        Vector3::new(self.x_m, self.y_m, self.z_m)
+    }
+
+    pub fn rotation(&self) -> Matrix3<f64> {
+        rotation_zyx(self.roll_rad, self.pitch_rad, self.yaw_rad)
+    }
+
+    /// `a + s·(b − a)`, component-wise.
+    pub fn lerp(a: Pose, b: Pose, s: f64) -> Pose {
+        let (a, b) = (a.to_array(), b.to_array());
+        Pose::from_array(std::array::from_fn(|i| a[i] + s * (b[i] - a[i])))
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.to_array().iter().all(|v| v.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_matches_nalgebra_zyx() {
+        let r = rotation_zyx(0.3, -0.2, 1.1);
+        let n = nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 1.1);
+        assert!((r - n.matrix()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn euler_rate_transforms_are_inverse() {
+        let w = Vector3::new(0.1, -0.4, 0.25);
+        let e = euler_rates_from_body_rates(0.4, -0.3, w);
+        let back = body_rates_from_euler_rates(0.4, -0.3, e);
+        assert!((back - w).norm() < 1e-14);
+    }
+
+    #[test]
+    fn positive_pitch_is_nose_up_and_positive_roll_right_side_down() {
+        // Nose (body +x) rotated into the parent frame points up (negative z) for θ > 0.
+        let nose = rotation_zyx(0.0, 0.2, 0.0) * Vector3::x();
+        assert!(nose.z < 0.0);
+        // Right wing (body +y) points down (positive z) for φ > 0.
+        let wing = rotation_zyx(0.2, 0.0, 0.0) * Vector3::y();
+        assert!(wing.z > 0.0);
+    }
+}

@@ -8,6 +8,7 @@
 
 pub mod aircraft;
 pub mod config;
+pub mod cueing;
 pub mod error;
 pub mod frames;
 pub mod table;

@@ -1,0 +1,444 @@
+//! Classical washout (Reid & Nahon), as in seed `001_eeea96b7f9c6a8b8.txt` Fig. 1:
+//!
+//! * translational: `f_s` (scaled, limited) → `a_I = L_IS(β) f_s + g` → high-pass
+//!   `W_HP(s)` → integrated twice. 2nd order `s²/(s² + 2ζωₙs + ωₙ²)` or 3rd order
+//!   `s³/((s² + 2ζωₙs + ωₙ²)(s + ω_b))` (seed `002`). The two integrations are folded into
+//!   the filter: displacement = `W_HP(s)/s²`, realised exactly with the acceleration and
+//!   velocity as further outputs of the same state;
+//! * tilt coordination: `f_sx, f_sy` → low-pass `ωₙ²/(s² + 2ζωₙs + ωₙ²)` →
+//!   `θ = asin(f_x/g)`, `φ = −asin(f_y/(g cosθ))` → rate limit;
+//! * rotational: `ω_s` → Euler rates `T_s(β) ω_s` → high-pass `s/(s + ω_b)` → integrated
+//!   (realised as `1/(s + ω_b)`);
+//! * attitude = high-passed + tilt.
+//!
+//! With `deadzone` set, the translational acceleration passes the dead-zone block
+//! ([`super::deadzone`]) and that block's own double integration gives the displacement.
+
+use super::deadzone::{DeadZoneAxis, DeadZoneParams};
+use super::linear::{Continuous, Discrete, companion, derivative_row};
+use super::{
+    ChannelSignals, CueOutput, CueingAlgorithm, MotionSample, scale_rates, scale_specific_force,
+};
+use crate::config::Checker;
+use crate::error::InputError;
+use crate::frames::{Pose, STANDARD_GRAVITY_MPS2, euler_rates_from_body_rates, rotation_zyx};
+use nalgebra::{SMatrix, Vector1, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Surge or sway axis: translational high-pass and tilt low-pass.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HorizontalAxisParams {
+    pub hp_wn_radps: f64,
+    pub hp_zeta: f64,
+    /// Extra first-order washout break ω_b of the 3rd-order high-pass (rad/s).
+    pub hp_wb_radps: f64,
+    pub lp_wn_radps: f64,
+    pub lp_zeta: f64,
+}
+
+/// Heave axis: translational high-pass only.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HeaveAxisParams {
+    pub hp_wn_radps: f64,
+    pub hp_zeta: f64,
+    pub hp_wb_radps: f64,
+}
+
+/// Rotational axis: first-order high-pass break frequency.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RotationalAxisParams {
+    pub hp_wn_radps: f64,
+}
+
+/// Parameters of the classical family (`classical`, `classical-3rd`, `deadzone`).
+/// Defaults: seed 001 Table 1 (Nahon & Reid 1990).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ClassicalParams {
+    /// Scale of the specific force's departure from 1 g (translational and tilt channels).
+    pub scale: f64,
+    /// Scale of the body rates (rotational channel).
+    pub rotational_scale: f64,
+    /// Limit of the scaled specific-force departure, per axis (m/s²).
+    pub specific_force_limit_mps2: f64,
+    /// Limit of the scaled body rates, per axis (rad/s); 34.4 deg/s.
+    pub angular_rate_limit_radps: f64,
+    /// Tilt-coordination rate limit (rad/s); 3 deg/s (Groen & Bles 2004).
+    pub tilt_rate_limit_radps: f64,
+    /// Order of the translational high-pass: 2 or 3. `None`: the algorithm's default.
+    pub hp_order: Option<u8>,
+    pub x: HorizontalAxisParams,
+    pub y: HorizontalAxisParams,
+    pub z: HeaveAxisParams,
+    pub roll: RotationalAxisParams,
+    pub pitch: RotationalAxisParams,
+    pub yaw: RotationalAxisParams,
+    /// The dead-zone washout block; `None`: the algorithm's default (on only for `deadzone`).
+    pub deadzone: Option<DeadZoneParams>,
+}
+
+impl Default for HorizontalAxisParams {
+    fn default() -> Self {
+        HorizontalAxisParams {
+            hp_wn_radps: 2.5,
+            hp_zeta: 1.0,
+            hp_wb_radps: 0.5,
+            lp_wn_radps: 5.0,
+            lp_zeta: 1.0,
+        }
+    }
+}
+
+impl Default for HeaveAxisParams {
+    fn default() -> Self {
+        HeaveAxisParams {
+            hp_wn_radps: 4.0,
+            hp_zeta: 1.0,
+            hp_wb_radps: 1.0,
+        }
+    }
+}
+
+impl Default for RotationalAxisParams {
+    fn default() -> Self {
+        RotationalAxisParams { hp_wn_radps: 1.0 }
+    }
+}
+
+impl Default for ClassicalParams {
+    fn default() -> Self {
+        ClassicalParams {
+            scale: 0.5,
+            rotational_scale: 0.5,
+            specific_force_limit_mps2: 10.0,
+            angular_rate_limit_radps: 34.4f64.to_radians(),
+            tilt_rate_limit_radps: 3.0f64.to_radians(),
+            hp_order: None,
+            x: HorizontalAxisParams::default(),
+            y: HorizontalAxisParams {
+                hp_wn_radps: 4.0,
+                hp_zeta: 1.0,
+                hp_wb_radps: 1.0,
+                lp_wn_radps: 8.0,
+                lp_zeta: 1.0,
+            },
+            z: HeaveAxisParams::default(),
+            roll: RotationalAxisParams::default(),
+            pitch: RotationalAxisParams::default(),
+            yaw: RotationalAxisParams::default(),
+            deadzone: None,
+        }
+    }
+}
+
+impl ClassicalParams {
+    /// Check every value; `prefix` is the TOML table these came from (for error places).
+    pub fn validate(&self, c: &Checker, prefix: &str) -> Result<(), InputError> {
+        let p = |k: &str| format!("{prefix}{k}");
+        c.range(&p("scale"), self.scale, 0.0, 2.0)?;
+        c.range(&p("rotational_scale"), self.rotational_scale, 0.0, 2.0)?;
+        c.positive(
+            &p("specific_force_limit_mps2"),
+            self.specific_force_limit_mps2,
+        )?;
+        c.positive(
+            &p("angular_rate_limit_radps"),
+            self.angular_rate_limit_radps,
+        )?;
+        c.positive(&p("tilt_rate_limit_radps"), self.tilt_rate_limit_radps)?;
+        if let Some(order) = self.hp_order {
+            if order != 2 && order != 3 {
+                return Err(c.error(
+                    &p("hp_order"),
+                    format!("hp_order must be 2 or 3, not {order}"),
+                ));
+            }
+        }
+        for (axis, a) in [("x", &self.x), ("y", &self.y)] {
+            c.range(
+                &p(&format!("{axis}.hp_wn_radps")),
+                a.hp_wn_radps,
+                1e-3,
+                100.0,
+            )?;
+            c.range(&p(&format!("{axis}.hp_zeta")), a.hp_zeta, 0.05, 5.0)?;
+            c.range(
+                &p(&format!("{axis}.hp_wb_radps")),
+                a.hp_wb_radps,
+                1e-3,
+                100.0,
+            )?;
+            c.range(
+                &p(&format!("{axis}.lp_wn_radps")),
+                a.lp_wn_radps,
+                1e-3,
+                100.0,
+            )?;
+            c.range(&p(&format!("{axis}.lp_zeta")), a.lp_zeta, 0.05, 5.0)?;
+        }
+        c.range(&p("z.hp_wn_radps"), self.z.hp_wn_radps, 1e-3, 100.0)?;
+        c.range(&p("z.hp_zeta"), self.z.hp_zeta, 0.05, 5.0)?;
+        c.range(&p("z.hp_wb_radps"), self.z.hp_wb_radps, 1e-3, 100.0)?;
+        for (axis, a) in [
+            ("roll", &self.roll),
+            ("pitch", &self.pitch),
+            ("yaw", &self.yaw),
+        ] {
+            c.range(
+                &p(&format!("{axis}.hp_wn_radps")),
+                a.hp_wn_radps,
+                1e-3,
+                100.0,
+            )?;
+        }
+        if let Some(dz) = &self.deadzone {
+            c.range(&p("deadzone.threshold_mps2"), dz.threshold_mps2, 1e-3, 10.0)?;
+            c.range(
+                &p("deadzone.return_accel_mps2"),
+                dz.return_accel_mps2,
+                1e-3,
+                dz.threshold_mps2,
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// `D(s)` of the order-N translational high-pass, lowest power first (monic).
+fn hp_denominator<const N: usize>(wn: f64, zeta: f64, wb: f64) -> [f64; N] {
+    let second = [wn * wn, 2.0 * zeta * wn];
+    let mut out = [0.0; N];
+    if N == 2 {
+        out.copy_from_slice(&second);
+    } else {
+        // (s² + 2ζωs + ω²)(s + ω_b) = s³ + (2ζω + ω_b)s² + (ω² + 2ζωω_b)s + ω²ω_b.
+        out.copy_from_slice(&[
+            wn * wn * wb,
+            wn * wn + 2.0 * zeta * wn * wb,
+            2.0 * zeta * wn + wb,
+        ]);
+    }
+    out
+}
+
+/// Translational high-pass with outputs [displacement, velocity, acceleration].
+fn translational_filter<const N: usize>(
+    wn: f64,
+    zeta: f64,
+    wb: f64,
+    dt_s: f64,
+) -> Discrete<N, 1, 3> {
+    let den = hp_denominator::<N>(wn, zeta, wb);
+    let (a, b) = companion(den);
+    let mut c = SMatrix::<f64, 3, N>::zeros();
+    let mut d = SMatrix::<f64, 3, 1>::zeros();
+    for (row, k) in [N - 2, N - 1, N].into_iter().enumerate() {
+        let (cr, dr) = derivative_row(den, k);
+        c.set_row(row, &cr);
+        d[row] = dr;
+    }
+    Discrete::new(Continuous { a, b, c, d }, dt_s).expect("stable filter discretises")
+}
+
+/// Tilt low-pass `ωₙ²/(s² + 2ζωₙs + ωₙ²)`.
+fn low_pass(wn: f64, zeta: f64, dt_s: f64) -> Discrete<2, 1, 1> {
+    let den = [wn * wn, 2.0 * zeta * wn];
+    let (a, b) = companion(den);
+    let (c, _) = derivative_row(den, 0);
+    Discrete::new(
+        Continuous {
+            a,
+            b,
+            c: c * (wn * wn),
+            d: SMatrix::zeros(),
+        },
+        dt_s,
+    )
+    .expect("stable filter discretises")
+}
+
+/// Rotational high-pass, integrated: outputs [angle = u/(s + ω_b), rate = s·u/(s + ω_b)].
+fn rotational_filter(wb: f64, dt_s: f64) -> Discrete<1, 1, 2> {
+    let den = [wb];
+    let (a, b) = companion(den);
+    let c = SMatrix::<f64, 2, 1>::new(1.0, -wb);
+    let d = SMatrix::<f64, 2, 1>::new(0.0, 1.0);
+    Discrete::new(Continuous { a, b, c, d }, dt_s).expect("stable filter discretises")
+}
+
+/// The classical algorithm with an order-N translational high-pass.
+#[derive(Debug, Clone)]
+pub struct Classical<const N: usize> {
+    params: ClassicalParams,
+    dt_s: f64,
+    translational: [Discrete<N, 1, 3>; 3],
+    tilt_low_pass: [Discrete<2, 1, 1>; 2],
+    rotational: [Discrete<1, 1, 2>; 3],
+    /// Rate-limited tilt (roll, pitch) (rad).
+    tilt_rad: [f64; 2],
+    dead_zone: Option<(DeadZoneParams, [DeadZoneAxis; 3])>,
+    /// Attitude of the last output (roll, pitch, yaw), used by `L_IS` and `T_s`.
+    attitude_rad: Vector3<f64>,
+}
+
+/// Build a classical-family algorithm with a resolved order (2 or 3).
+pub fn build(params: ClassicalParams, dt_s: f64) -> Box<dyn CueingAlgorithm> {
+    match params.hp_order.unwrap_or(2) {
+        3 => Box::new(Classical::<3>::new(params, dt_s)),
+        _ => Box::new(Classical::<2>::new(params, dt_s)),
+    }
+}
+
+impl<const N: usize> Classical<N> {
+    pub fn new(params: ClassicalParams, dt_s: f64) -> Self {
+        let p = &params;
+        Classical {
+            translational: [
+                translational_filter(p.x.hp_wn_radps, p.x.hp_zeta, p.x.hp_wb_radps, dt_s),
+                translational_filter(p.y.hp_wn_radps, p.y.hp_zeta, p.y.hp_wb_radps, dt_s),
+                translational_filter(p.z.hp_wn_radps, p.z.hp_zeta, p.z.hp_wb_radps, dt_s),
+            ],
+            tilt_low_pass: [
+                low_pass(p.y.lp_wn_radps, p.y.lp_zeta, dt_s),
+                low_pass(p.x.lp_wn_radps, p.x.lp_zeta, dt_s),
+            ],
+            rotational: [
+                rotational_filter(p.roll.hp_wn_radps, dt_s),
+                rotational_filter(p.pitch.hp_wn_radps, dt_s),
+                rotational_filter(p.yaw.hp_wn_radps, dt_s),
+            ],
+            tilt_rad: [0.0; 2],
+            dead_zone: p.deadzone.map(|dz| (dz, [DeadZoneAxis::default(); 3])),
+            attitude_rad: Vector3::zeros(),
+            params,
+            dt_s,
+        }
+    }
+
+    fn scaled(&self, input: &MotionSample) -> (Vector3<f64>, Vector3<f64>) {
+        let p = &self.params;
+        (
+            scale_specific_force(
+                &input.specific_force_mps2,
+                p.scale,
+                p.specific_force_limit_mps2,
+            ),
+            scale_rates(
+                &input.rates_radps,
+                p.rotational_scale,
+                p.angular_rate_limit_radps,
+            ),
+        )
+    }
+
+    /// Tilt angles (roll, pitch) that make gravity reproduce the low-passed specific force.
+    fn tilt_target(f_lp_x: f64, f_lp_y: f64) -> [f64; 2] {
+        let g = STANDARD_GRAVITY_MPS2;
+        let pitch = (f_lp_x / g).clamp(-1.0, 1.0).asin();
+        let roll = -(f_lp_y / (g * pitch.cos())).clamp(-1.0, 1.0).asin();
+        [roll, pitch]
+    }
+
+    /// Inertial acceleration demand `a_I = L_IS(β) f_s + g`.
+    fn inertial_demand(&self, f_s: &Vector3<f64>) -> Vector3<f64> {
+        let a = self.attitude_rad;
+        rotation_zyx(a.x, a.y, a.z) * f_s + Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2)
+    }
+
+    fn compose(
+        &self,
+        translation: [[f64; 3]; 3],
+        rot: [[f64; 2]; 3],
+        tilt_rate: [f64; 2],
+    ) -> CueOutput {
+        CueOutput {
+            pose: Pose {
+                x_m: translation[0][0],
+                y_m: translation[1][0],
+                z_m: translation[2][0],
+                roll_rad: rot[0][0] + self.tilt_rad[0],
+                pitch_rad: rot[1][0] + self.tilt_rad[1],
+                yaw_rad: rot[2][0],
+            },
+            channels: ChannelSignals {
+                hp_accel_mps2: [translation[0][2], translation[1][2], translation[2][2]],
+                tilt_rad: self.tilt_rad,
+                tilt_rate_radps: tilt_rate,
+                hp_rate_radps: [rot[0][1], rot[1][1], rot[2][1]],
+            },
+        }
+    }
+}
+
+impl<const N: usize> CueingAlgorithm for Classical<N> {
+    fn reset(&mut self, input: &MotionSample) -> CueOutput {
+        let (f_s, w_s) = self.scaled(input);
+        let lp_y = self.tilt_low_pass[0].reset_steady(&Vector1::new(f_s.y))[0];
+        let lp_x = self.tilt_low_pass[1].reset_steady(&Vector1::new(f_s.x))[0];
+        self.tilt_rad = Self::tilt_target(lp_x, lp_y);
+        // The rotational high-pass rests at zero rate; a sustained rate would leave the
+        // constant angle u/ω_b, which is the filter's true rest state.
+        self.attitude_rad = Vector3::new(self.tilt_rad[0], self.tilt_rad[1], 0.0);
+        let euler = euler_rates_from_body_rates(self.attitude_rad.x, self.attitude_rad.y, w_s);
+        let rot: [[f64; 2]; 3] = std::array::from_fn(|i| {
+            let y = self.rotational[i].reset_steady(&Vector1::new(euler[i]));
+            [y[0], y[1]]
+        });
+        self.attitude_rad += Vector3::new(rot[0][0], rot[1][0], rot[2][0]);
+        let a_i = self.inertial_demand(&f_s);
+        let mut translation: [[f64; 3]; 3] = std::array::from_fn(|i| {
+            let y = self.translational[i].reset_steady(&Vector1::new(a_i[i]));
+            [y[0], y[1], y[2]]
+        });
+        if let Some((_, axes)) = &mut self.dead_zone {
+            *axes = [DeadZoneAxis::default(); 3];
+            translation = [[0.0; 3]; 3];
+        }
+        self.compose(translation, rot, [0.0; 2])
+    }
+
+    fn step(&mut self, input: &MotionSample) -> CueOutput {
+        let (f_s, w_s) = self.scaled(input);
+        // Tilt coordination with rate limit.
+        let lp_y = self.tilt_low_pass[0].step(&Vector1::new(f_s.y))[0];
+        let lp_x = self.tilt_low_pass[1].step(&Vector1::new(f_s.x))[0];
+        let target = Self::tilt_target(lp_x, lp_y);
+        let max_change = self.params.tilt_rate_limit_radps * self.dt_s;
+        let mut tilt_rate = [0.0; 2];
+        for i in 0..2 {
+            let change = (target[i] - self.tilt_rad[i]).clamp(-max_change, max_change);
+            self.tilt_rad[i] += change;
+            tilt_rate[i] = change / self.dt_s;
+        }
+        // Rotational channel.
+        let euler = euler_rates_from_body_rates(self.attitude_rad.x, self.attitude_rad.y, w_s);
+        let rot: [[f64; 2]; 3] = std::array::from_fn(|i| {
+            let y = self.rotational[i].step(&Vector1::new(euler[i]));
+            [y[0], y[1]]
+        });
+        // Translational channel, with the attitude of the previous step.
+        let a_i = self.inertial_demand(&f_s);
+        let mut translation: [[f64; 3]; 3] = std::array::from_fn(|i| {
+            let y = self.translational[i].step(&Vector1::new(a_i[i]));
+            [y[0], y[1], y[2]]
+        });
+        if let Some((params, axes)) = &mut self.dead_zone {
+            for i in 0..3 {
+                let s = axes[i].step(translation[i][2], params, self.dt_s);
+                translation[i] = [s.position_m, s.velocity_mps, s.accel_mps2];
+            }
+        }
+        let out = self.compose(translation, rot, tilt_rate);
+        self.attitude_rad = Vector3::new(out.pose.roll_rad, out.pose.pitch_rad, out.pose.yaw_rad);
+        out
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        let mut p = self.params;
+        p.hp_order = Some(N as u8);
+        serde_json::to_value(p).unwrap_or(serde_json::Value::Null)
+    }
+}

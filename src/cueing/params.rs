@@ -1,0 +1,259 @@
+//! Choosing algorithms by name or parameter file.
+//!
+//! Built-in names: `classical`, `classical-3rd`, `deadzone`, `optimal`. A parameter file
+//! (`--cueing my.toml`) names its base algorithm and overrides any of its parameters:
+//!
+//! ```toml
+//! algorithm = "classical-3rd"   # classical | classical-3rd | deadzone | optimal
+//! label = "soft"                # optional; names the output CSV (default: the file stem)
+//! [classical]                   # for the classical family; [optimal] for optimal
+//! scale = 0.4
+//! [classical.x]
+//! hp_wb_radps = 0.8
+//! ```
+
+use super::CueingAlgorithm;
+use super::classical::{self, ClassicalParams};
+use super::deadzone::DeadZoneParams;
+use super::optimal::{Optimal, OptimalParams};
+use crate::config::Source;
+use crate::error::InputError;
+use serde::{Deserialize, Serialize};
+
+pub const BUILT_IN_NAMES: &[&str] = &["classical", "classical-3rd", "deadzone", "optimal"];
+
+/// Default ω_b of the 3rd-order high-pass, per axis (rad/s). Chosen here (seed 002's values
+/// lost their symbols): x 0.5 (the sheet's §7.2 row 2.5/1/0.5: peak displacement 0.0957 m
+/// per m/s²), y and z 1.0 (§7.2 row 4/1/1: 0.0346 m per m/s²).
+pub const THIRD_ORDER_WB_RADPS: [f64; 3] = [0.5, 1.0, 1.0];
+
+/// Resolved parameters of one algorithm.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum AlgorithmParams {
+    Classical(ClassicalParams),
+    Optimal(OptimalParams),
+}
+
+/// One algorithm to run: a label (output file name) and its parameters.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AlgorithmSpec {
+    pub label: String,
+    /// The base algorithm's built-in name.
+    pub algorithm: String,
+    pub params: AlgorithmParams,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CueingFile {
+    algorithm: String,
+    label: Option<String>,
+    classical: Option<ClassicalParams>,
+    optimal: Option<OptimalParams>,
+}
+
+/// Fill what the base algorithm decides: the high-pass order and the dead-zone block.
+fn resolve_classical(algorithm: &str, mut p: ClassicalParams) -> ClassicalParams {
+    match algorithm {
+        "classical-3rd" => {
+            p.hp_order.get_or_insert(3);
+        }
+        "deadzone" => {
+            p.hp_order.get_or_insert(2);
+            p.deadzone.get_or_insert_with(DeadZoneParams::default);
+        }
+        _ => {
+            p.hp_order.get_or_insert(2);
+        }
+    }
+    p
+}
+
+/// Defaults of a built-in algorithm.
+pub fn built_in(name: &str) -> Option<AlgorithmSpec> {
+    let params = match name {
+        "classical" | "deadzone" => {
+            AlgorithmParams::Classical(resolve_classical(name, ClassicalParams::default()))
+        }
+        "classical-3rd" => {
+            let mut p = ClassicalParams::default();
+            p.x.hp_wb_radps = THIRD_ORDER_WB_RADPS[0];
+            p.y.hp_wb_radps = THIRD_ORDER_WB_RADPS[1];
+            p.z.hp_wb_radps = THIRD_ORDER_WB_RADPS[2];
+            AlgorithmParams::Classical(resolve_classical(name, p))
+        }
+        "optimal" => AlgorithmParams::Optimal(OptimalParams::default()),
+        _ => return None,
+    };
+    Some(AlgorithmSpec {
+        label: name.to_string(),
+        algorithm: name.to_string(),
+        params,
+    })
+}
+
+/// Parse a parameter file.
+pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, InputError> {
+    let file: CueingFile = source.parse()?;
+    let c = source.checker();
+    if !BUILT_IN_NAMES.contains(&file.algorithm.as_str()) {
+        return Err(c.error(
+            "algorithm",
+            format!(
+                "unknown algorithm `{}` (known: {})",
+                file.algorithm,
+                BUILT_IN_NAMES.join(", ")
+            ),
+        ));
+    }
+    let label = file
+        .label
+        .clone()
+        .unwrap_or_else(|| default_label.to_string());
+    if label.is_empty()
+        || !label
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+    {
+        return Err(c.error(
+            "label",
+            "label must be non-empty and use only letters, digits, '-', '_', '.'",
+        ));
+    }
+    let params = if file.algorithm == "optimal" {
+        if file.classical.is_some() {
+            return Err(c.error(
+                "classical",
+                "a [classical] table does not apply to algorithm `optimal`",
+            ));
+        }
+        let p = file.optimal.unwrap_or_default();
+        p.validate(&c, "optimal.")?;
+        AlgorithmParams::Optimal(p)
+    } else {
+        if file.optimal.is_some() {
+            return Err(c.error(
+                "optimal",
+                format!(
+                    "an [optimal] table does not apply to algorithm `{}`",
+                    file.algorithm
+                ),
+            ));
+        }
+        let base = match built_in(&file.algorithm).map(|s| s.params) {
+            Some(AlgorithmParams::Classical(p)) => p,
+            _ => ClassicalParams::default(),
+        };
+        let given = file.classical.unwrap_or(base);
+        // Fields the file leaves out take the defaults, which are the same for the family
+        // except the high-pass order and the dead-zone block, resolved here.
+        let p = resolve_classical(&file.algorithm, given);
+        p.validate(&c, "classical.")?;
+        AlgorithmParams::Classical(p)
+    };
+    Ok(AlgorithmSpec {
+        label,
+        algorithm: file.algorithm,
+        params,
+    })
+}
+
+/// Parse a comma-separated list of names and files, or `all`.
+pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
+    let mut out: Vec<AlgorithmSpec> = Vec::new();
+    for item in list.split(',').map(str::trim) {
+        if item.is_empty() {
+            return Err(InputError::new(
+                "--cueing",
+                format!("empty entry in list `{list}`"),
+            ));
+        }
+        if item == "all" {
+            out.extend(BUILT_IN_NAMES.iter().filter_map(|n| built_in(n)));
+            continue;
+        }
+        if let Some(spec) = built_in(item) {
+            out.push(spec);
+            continue;
+        }
+        let text = std::fs::read_to_string(item).map_err(|e| {
+            InputError::new(
+                "--cueing",
+                format!(
+                    "`{item}` is neither a built-in algorithm ({}) nor a readable file: {e}",
+                    BUILT_IN_NAMES.join(", ")
+                ),
+            )
+        })?;
+        let stem = std::path::Path::new(item)
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("custom")
+            .to_string();
+        out.push(from_toml(&Source::new(item, &text), &stem)?);
+    }
+    for (i, a) in out.iter().enumerate() {
+        if out[..i].iter().any(|b| b.label == a.label) {
+            return Err(InputError::new(
+                "--cueing",
+                format!("algorithm label `{}` appears twice", a.label),
+            ));
+        }
+    }
+    Ok(out)
+}
+
+impl AlgorithmSpec {
+    /// Build the algorithm for step `dt_s`.
+    pub fn build(&self, dt_s: f64) -> Result<Box<dyn CueingAlgorithm>, String> {
+        Ok(match &self.params {
+            AlgorithmParams::Classical(p) => classical::build(*p, dt_s),
+            AlgorithmParams::Optimal(p) => Box::new(Optimal::new(*p, dt_s)?),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_in_names_resolve() {
+        let all = parse_list("all").unwrap();
+        assert_eq!(
+            all.iter().map(|s| s.label.as_str()).collect::<Vec<_>>(),
+            BUILT_IN_NAMES
+        );
+        match &built_in("classical-3rd").unwrap().params {
+            AlgorithmParams::Classical(p) => assert_eq!(p.hp_order, Some(3)),
+            _ => panic!(),
+        }
+        match &built_in("deadzone").unwrap().params {
+            AlgorithmParams::Classical(p) => assert!(p.deadzone.is_some()),
+            _ => panic!(),
+        }
+    }
+
+    #[test]
+    fn file_overrides_and_errors() {
+        let ok = "algorithm = \"classical\"\n[classical]\nscale = 0.3\n[classical.x]\nhp_wn_radps = 3.0\n";
+        let spec = from_toml(&Source::new("p.toml", ok), "p").unwrap();
+        match spec.params {
+            AlgorithmParams::Classical(p) => {
+                assert_eq!(p.scale, 0.3);
+                assert_eq!(p.x.hp_wn_radps, 3.0);
+                assert_eq!(p.y.hp_wn_radps, 4.0);
+            }
+            _ => panic!(),
+        }
+        let bad = "algorithm = \"classical\"\n[classical]\nscale = nan\n";
+        let err = from_toml(&Source::new("p.toml", bad), "p").unwrap_err();
+        assert_eq!(err.line, Some(3));
+        assert_eq!(err.field.as_deref(), Some("classical.scale"));
+        let bad = "algorithm = \"classical\"\n[classical.x]\nhp_wn_radps = -1.0\n";
+        let err = from_toml(&Source::new("p.toml", bad), "p").unwrap_err();
+        assert_eq!(err.line, Some(3));
+        assert!(from_toml(&Source::new("p.toml", "algorithm = \"fancy\"\n"), "p").is_err());
+    }
+}

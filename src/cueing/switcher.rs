@@ -1,0 +1,91 @@
+//! Switching algorithms (or their parameters) mid-run without a jump of the platform.
+//!
+//! At a switch the new algorithm is put at rest for the current input, and the difference
+//! between the old output and the new one (pose Δp and pose rate Δv) is carried as an
+//! offset that decays as a critically damped second-order motion:
+//! `offset(τ) = (Δp + (Δv + λΔp)·τ)·e^(−λτ)`, which starts at Δp with rate Δv, so pose and
+//! pose rate are continuous, and the offset's acceleration is at most about `λ²|Δp|`.
+
+use super::{CueOutput, CueingAlgorithm, MotionSample};
+use crate::frames::Pose;
+
+/// Default hand-over rate λ (rad/s): a 0.1 m difference returns with ≤ 0.1 m/s².
+pub const DEFAULT_HANDOVER_RADPS: f64 = 1.0;
+
+#[derive(Debug, Clone, Copy)]
+struct Handover {
+    offset: [f64; 6],
+    rate: [f64; 6],
+    elapsed_s: f64,
+}
+
+/// An algorithm that can be replaced while running.
+pub struct SwitchableCueing {
+    algorithm: Box<dyn CueingAlgorithm>,
+    dt_s: f64,
+    handover_radps: f64,
+    handover: Option<Handover>,
+    last: CueOutput,
+    previous_pose: Pose,
+    last_input: MotionSample,
+}
+
+impl SwitchableCueing {
+    pub fn new(algorithm: Box<dyn CueingAlgorithm>, dt_s: f64) -> Self {
+        SwitchableCueing {
+            algorithm,
+            dt_s,
+            handover_radps: DEFAULT_HANDOVER_RADPS,
+            handover: None,
+            last: CueOutput::default(),
+            previous_pose: Pose::NEUTRAL,
+            last_input: MotionSample::AT_REST,
+        }
+    }
+
+    pub fn reset(&mut self, input: &MotionSample) -> CueOutput {
+        self.handover = None;
+        self.last = self.algorithm.reset(input);
+        self.previous_pose = self.last.pose;
+        self.last_input = *input;
+        self.last
+    }
+
+    /// Replace the algorithm; the platform continues from where it is.
+    pub fn switch_to(&mut self, mut algorithm: Box<dyn CueingAlgorithm>) {
+        let start = algorithm.reset(&self.last_input).pose.to_array();
+        let now = self.last.pose.to_array();
+        let before = self.previous_pose.to_array();
+        self.handover = Some(Handover {
+            offset: std::array::from_fn(|i| now[i] - start[i]),
+            rate: std::array::from_fn(|i| (now[i] - before[i]) / self.dt_s),
+            elapsed_s: 0.0,
+        });
+        self.algorithm = algorithm;
+    }
+
+    pub fn algorithm(&self) -> &dyn CueingAlgorithm {
+        self.algorithm.as_ref()
+    }
+
+    pub fn step(&mut self, input: &MotionSample) -> CueOutput {
+        let mut out = self.algorithm.step(input);
+        if let Some(h) = &mut self.handover {
+            h.elapsed_s += self.dt_s;
+            let (l, t) = (self.handover_radps, h.elapsed_s);
+            let decay = (-l * t).exp();
+            let mut pose = out.pose.to_array();
+            for i in 0..6 {
+                pose[i] += (h.offset[i] + (h.rate[i] + l * h.offset[i]) * t) * decay;
+            }
+            out.pose = Pose::from_array(pose);
+            if l * t > 40.0 {
+                self.handover = None;
+            }
+        }
+        self.previous_pose = self.last.pose;
+        self.last = out;
+        self.last_input = *input;
+        out
+    }
+}

@@ -11,4 +11,5 @@ pub mod config;
 pub mod cueing;
 pub mod error;
 pub mod frames;
+pub mod platform;
 pub mod table;

@@ -1,0 +1,70 @@
+//! What the pilot feels on the platform: specific force and angular rate at the head, cab
+//! axes, from the platform's motion and gravity.
+//!
+//! Head position in the base frame `h = t + R r_head`; `ḧ` by backward second differences at
+//! the simulation step; `f_sim = Rᵀ(ḧ − g)` with `g = (0, 0, g₀)` (z down); the cab's body
+//! rates from the Euler-angle rates (backward differences) through the inverse of `T_s`.
+
+use super::geometry::Rig;
+use crate::frames::{Pose, STANDARD_GRAVITY_MPS2, body_rates_from_euler_rates};
+use nalgebra::Vector3;
+
+/// Specific force (m/s²) and angular rate (rad/s) felt at the head, cab axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeltMotion {
+    pub specific_force_mps2: Vector3<f64>,
+    pub rates_radps: Vector3<f64>,
+}
+
+#[derive(Debug, Clone)]
+pub struct FeltMotionTracker {
+    dt_s: f64,
+    head_m: [Vector3<f64>; 2],
+    pose: Pose,
+}
+
+fn head_in_base(rig: &Rig, pose: &Pose) -> Vector3<f64> {
+    Vector3::new(pose.x_m, pose.y_m, rig.neutral_z_m + pose.z_m)
+        + pose.rotation() * rig.pilot_head_m
+}
+
+impl FeltMotionTracker {
+    /// Start at rest in `pose`.
+    pub fn new(rig: &Rig, pose: &Pose, dt_s: f64) -> Self {
+        let h = head_in_base(rig, pose);
+        FeltMotionTracker {
+            dt_s,
+            head_m: [h, h],
+            pose: *pose,
+        }
+    }
+
+    /// What is felt at `pose`, reached one step after the previous call.
+    pub fn step(&mut self, rig: &Rig, pose: &Pose) -> FeltMotion {
+        let h = head_in_base(rig, pose);
+        let accel = (h - 2.0 * self.head_m[0] + self.head_m[1]) / (self.dt_s * self.dt_s);
+        let r = pose.rotation();
+        let f = r.transpose() * (accel - Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2));
+        let euler_rates = Vector3::new(
+            pose.roll_rad - self.pose.roll_rad,
+            pose.pitch_rad - self.pose.pitch_rad,
+            pose.yaw_rad - self.pose.yaw_rad,
+        ) / self.dt_s;
+        let rates = body_rates_from_euler_rates(pose.roll_rad, pose.pitch_rad, euler_rates);
+        self.head_m = [h, self.head_m[0]];
+        self.pose = *pose;
+        FeltMotion {
+            specific_force_mps2: f,
+            rates_radps: rates,
+        }
+    }
+
+    /// What is felt at rest in the current pose (gravity only).
+    pub fn at_rest(&self) -> FeltMotion {
+        FeltMotion {
+            specific_force_mps2: self.pose.rotation().transpose()
+                * Vector3::new(0.0, 0.0, -STANDARD_GRAVITY_MPS2),
+            rates_radps: Vector3::zeros(),
+        }
+    }
+}

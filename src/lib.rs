@@ -7,9 +7,11 @@
 //! gives bit-identical output.
 
 pub mod aircraft;
+pub mod bench;
 pub mod config;
 pub mod cueing;
 pub mod error;
 pub mod frames;
 pub mod platform;
+pub mod scenario;
 pub mod table;

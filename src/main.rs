@@ -1,1 +1,268 @@
-fn main() {}
+//! The `washout` command line: parse arguments, call into the library, map errors to exit
+//! codes (2: bad input, 1: internal failure, 3: the run ended before the scenario's end).
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use washout::aircraft::AircraftModel;
+use washout::cueing::{optimal, parse_list};
+use washout::error::{Error, InputError, Result};
+use washout::platform::Rig;
+use washout::scenario::recorder::{RunInfo, write_outputs};
+use washout::scenario::{Rates, Scenario, Termination, replay, run_motion, run_scenario};
+
+#[derive(Parser)]
+#[command(
+    name = "washout",
+    version,
+    about = "Motion-cueing workbench: aircraft → washout → Stewart platform"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fly a scenario and run it through the cueing algorithms and the platform.
+    Run {
+        /// Built-in scenario (throttle-step, descent, roll-turn) or a scenario file.
+        scenario: String,
+        /// Comma-separated algorithm names or parameter files, or `all`.
+        #[arg(long, default_value = "classical")]
+        cueing: String,
+        /// Built-in aircraft (c172, navion) or an aircraft file.
+        #[arg(long, default_value = "c172")]
+        aircraft: String,
+        /// Built-in platform (default) or a platform file.
+        #[arg(long, default_value = "default")]
+        platform: String,
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Simulation rate (Hz).
+        #[arg(long, default_value_t = 1000.0)]
+        rate: f64,
+        /// CSV rate (Hz); must divide the simulation rate.
+        #[arg(long = "log-rate", default_value_t = 100.0)]
+        log_rate: f64,
+    },
+    /// Replay recorded motion (CSV) through the cueing algorithms and the platform.
+    Cue {
+        #[arg(long)]
+        input: PathBuf,
+        #[arg(long, default_value = "classical")]
+        cueing: String,
+        #[arg(long, default_value = "default")]
+        platform: String,
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        #[arg(long, default_value_t = 1000.0)]
+        rate: f64,
+        #[arg(long = "log-rate", default_value_t = 100.0)]
+        log_rate: f64,
+    },
+    /// Print the design of an algorithm (`optimal`: LQR problems and solutions).
+    Design {
+        /// Algorithm to design: `optimal` or a parameter file with `algorithm = "optimal"`.
+        algorithm: String,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Steps per second of each stage and of the whole pipeline.
+    Bench {
+        #[arg(long)]
+        json: bool,
+        /// Seconds spent measuring each item.
+        #[arg(long, default_value_t = 1.0)]
+        seconds: f64,
+    },
+}
+
+fn report_files(files: &[PathBuf]) {
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+}
+
+fn finish(termination: &Termination) -> ExitCode {
+    match termination {
+        Termination::Completed => ExitCode::SUCCESS,
+        Termination::ReachedGround { t_s } => {
+            eprintln!(
+                "washout: the run ended at t = {t_s:.3} s: the aircraft reached altitude 0 m (there is no ground model); outputs hold the flight up to then"
+            );
+            ExitCode::from(3)
+        }
+        Termination::NonFinite { t_s } => {
+            eprintln!(
+                "washout: the run ended at t = {t_s:.3} s: the flight model produced a non-finite state; outputs hold the flight up to then"
+            );
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn matrix(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+fn design(algorithm: &str, as_json: bool) -> Result<()> {
+    let specs = parse_list(algorithm)?;
+    let params = match specs.first().map(|s| &s.params) {
+        Some(washout::cueing::params::AlgorithmParams::Optimal(p)) if specs.len() == 1 => *p,
+        _ => return Err(InputError::new("design", format!("`{algorithm}` is not an optimal-control algorithm; only `optimal` has a design to print")).into()),
+    };
+    let designs = optimal::design(&params).map_err(Error::internal)?;
+    if as_json {
+        let channels: Vec<_> = designs
+            .iter()
+            .map(|d| {
+                serde_json::json!({
+                    "name": d.name,
+                    "A": matrix(&d.a), "B": matrix(&d.b), "Q": matrix(&d.q), "R": matrix(&d.r),
+                    "N": d.n.as_ref().map(matrix),
+                    "P": matrix(&d.solution.p), "K": matrix(&d.solution.k),
+                    "riccati_relative_residual": d.solution.relative_residual,
+                    "closed_loop_eigenvalues": d.closed_loop_eigenvalues.iter().map(|e| [e.0, e.1]).collect::<Vec<_>>(),
+                    "filter": {"A": matrix(&d.filter_a), "B": matrix(&d.filter_b), "C": matrix(&d.filter_c), "D": matrix(&d.filter_d)},
+                })
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({"channels": channels}))
+                .map_err(|e| Error::internal(e.to_string()))?
+        );
+        return Ok(());
+    }
+    for d in &designs {
+        println!("== {} ==", d.name);
+        println!("A' P + P A - (P B + N) R^-1 (B' P + N') + Q = 0, K = R^-1 (B' P + N'), N = 0");
+        println!("A ={:.5}B ={:.5}Q ={:.5}R ={:.5}", d.a, d.b, d.q, d.r);
+        println!("P ={:.6}K ={:.6}", d.solution.p, d.solution.k);
+        println!(
+            "Riccati relative residual: {:.3e}",
+            d.solution.relative_residual
+        );
+        println!("closed-loop eigenvalues:");
+        for e in &d.closed_loop_eigenvalues {
+            println!("  {:+.6} {:+.6}i", e.0, e.1);
+        }
+        println!("washout filter W(s) = C (sI - A)^-1 B + D:");
+        println!(
+            "A ={:.5}B ={:.5}C ={:.5}D ={:.5}",
+            d.filter_a, d.filter_b, d.filter_c, d.filter_d
+        );
+    }
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Run {
+            scenario,
+            cueing,
+            aircraft,
+            platform,
+            out,
+            rate,
+            log_rate,
+        } => {
+            let rates = Rates::new(rate, log_rate)?;
+            let scenario = Scenario::load(&scenario)?;
+            let model = AircraftModel::load(&aircraft)?;
+            let rig = Rig::load(&platform)?;
+            let specs = parse_list(&cueing)?;
+            let result = run_scenario(&scenario, &model, &rig, &specs, rates)?;
+            let info = RunInfo {
+                mode: "run",
+                scenario: serde_json::to_value(&scenario)
+                    .map_err(|e| Error::internal(e.to_string()))?,
+                aircraft: Some(&model.name),
+                rates,
+                rig: &rig,
+            };
+            report_files(&write_outputs(&out, &info, &result)?);
+            Ok(finish(&result.termination))
+        }
+        Command::Cue {
+            input,
+            cueing,
+            platform,
+            out,
+            rate,
+            log_rate,
+        } => {
+            let rates = Rates::new(rate, log_rate)?;
+            let name = input.display().to_string();
+            let text = std::fs::read_to_string(&input)
+                .map_err(|e| InputError::new(&name, format!("cannot read: {e}")))?;
+            let samples = replay::parse(&name, &text)?;
+            let rig = Rig::load(&platform)?;
+            let specs = parse_list(&cueing)?;
+            let result = run_motion(
+                &replay::resample(&samples, rates.dt_s()),
+                &rig,
+                &specs,
+                rates,
+            )?;
+            let info = RunInfo {
+                mode: "cue",
+                scenario: serde_json::json!({"input": name, "samples": samples.len()}),
+                aircraft: None,
+                rates,
+                rig: &rig,
+            };
+            report_files(&write_outputs(&out, &info, &result)?);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Design { algorithm, json } => {
+            design(&algorithm, json)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench { json, seconds } => {
+            if !seconds.is_finite() || seconds <= 0.0 {
+                return Err(
+                    InputError::new("--seconds", "must be a positive number of seconds").into(),
+                );
+            }
+            let report = washout::bench::run(seconds)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report)
+                        .map_err(|e| Error::internal(e.to_string()))?
+                );
+            } else {
+                println!(
+                    "whole pipeline (c172 at 1000 Hz + algorithm + limiter + IK + felt motion), steps/s:"
+                );
+                for (k, v) in &report.pipeline_steps_per_s {
+                    println!("  {k:<18} {v:>14.0}");
+                }
+                println!("stages, steps/s:");
+                for (k, v) in &report.stage_steps_per_s {
+                    println!("  {k:<18} {v:>14.0}");
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(Error::Input(e)) => {
+            eprintln!("washout: error: {e}");
+            ExitCode::from(2)
+        }
+        Err(Error::Internal(e)) => {
+            eprintln!("washout: internal error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}

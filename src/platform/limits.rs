@@ -114,9 +114,26 @@ impl WorkspaceLimiter {
     }
 
     /// Reset to a pose without counting (start of a run).
+    /// The speed check does not apply: the run starts at rest in this pose.
     pub fn reset(&mut self, rig: &Rig, pose: &Pose) -> Limited {
-        let out = self.apply(rig, pose);
-        self.limited_steps = 0;
+        let out = match check(rig, pose) {
+            Ok(lengths) => Limited {
+                pose: *pose,
+                lengths_m: lengths,
+                limited: false,
+            },
+            Err(_) => {
+                let (p, l) = bisect(rig, &Pose::NEUTRAL, pose, |_, _| true);
+                Limited {
+                    pose: p,
+                    lengths_m: l,
+                    limited: true,
+                }
+            }
+        };
+        self.last = out.pose;
+        self.last_lengths = out.lengths_m;
+        self.limited_steps = u64::from(out.limited);
         out
     }
 

@@ -1,0 +1,144 @@
+//! `washout bench`: steps per second of each stage and of the whole pipeline, single
+//! thread. This is an edge of the program (it reads the clock); the numeric core does not.
+
+use crate::aircraft::{Aircraft, AircraftModel, trim};
+use crate::cueing::{MotionSample, parse_list};
+use crate::error::{Error, Result};
+use crate::frames::Pose;
+use crate::platform::{FeltMotionTracker, Rig, WorkspaceLimiter, kinematics};
+use nalgebra::Vector3;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// Results in steps per second.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BenchReport {
+    pub pipeline_steps_per_s: std::collections::BTreeMap<String, f64>,
+    pub stage_steps_per_s: std::collections::BTreeMap<String, f64>,
+}
+
+/// Repeat `f` over batches of `batch` steps until `min_time` has passed; steps per second.
+fn measure(batch: usize, min_time: Duration, mut f: impl FnMut(usize)) -> f64 {
+    f(batch); // warm up
+    let start = Instant::now();
+    let mut steps = 0usize;
+    while start.elapsed() < min_time {
+        f(batch);
+        steps += batch;
+    }
+    steps as f64 / start.elapsed().as_secs_f64()
+}
+
+/// A varied but deterministic input so branches and limits are exercised.
+fn synthetic_motion(k: usize) -> MotionSample {
+    let t = k as f64 * 0.001;
+    MotionSample {
+        specific_force_mps2: Vector3::new(
+            1.5 * (0.7 * t).sin(),
+            0.8 * (0.4 * t).sin(),
+            -9.80665 + 1.0 * (0.9 * t).sin(),
+        ),
+        rates_radps: Vector3::new(
+            0.2 * (0.5 * t).sin(),
+            0.1 * (0.3 * t).cos(),
+            0.05 * (0.2 * t).sin(),
+        ),
+    }
+}
+
+pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
+    let dt = 0.001;
+    let min_time = Duration::from_secs_f64(seconds_per_item);
+    let model = AircraftModel::load("c172")?;
+    let rig = Rig::load("default")?;
+    let trimmed = trim(&model, 50.0, 1000.0).map_err(Error::internal)?;
+    let specs = parse_list("all")?;
+    let mut stages = std::collections::BTreeMap::new();
+    let mut pipelines = std::collections::BTreeMap::new();
+
+    let mut aircraft = Aircraft::new(model.clone(), trimmed.state);
+    stages.insert(
+        "aircraft".to_string(),
+        measure(10_000, min_time, |n| {
+            for _ in 0..n {
+                black_box(aircraft.step(&trimmed.controls, dt));
+            }
+            aircraft.state = trimmed.state;
+        }),
+    );
+    for spec in &specs {
+        let mut algo = spec.build(dt).map_err(Error::internal)?;
+        algo.reset(&synthetic_motion(0));
+        let mut k = 0;
+        stages.insert(
+            spec.label.clone(),
+            measure(10_000, min_time, |n| {
+                for _ in 0..n {
+                    k += 1;
+                    black_box(algo.step(&synthetic_motion(k)));
+                }
+            }),
+        );
+    }
+    let pose = Pose {
+        x_m: 0.05,
+        y_m: -0.03,
+        z_m: 0.02,
+        roll_rad: 0.05,
+        pitch_rad: -0.04,
+        yaw_rad: 0.1,
+    };
+    stages.insert(
+        "kinematics".to_string(),
+        measure(100_000, min_time, |n| {
+            for _ in 0..n {
+                black_box(kinematics::inverse(&rig, black_box(&pose)));
+            }
+        }),
+    );
+    let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, dt);
+    stages.insert(
+        "workspace_limiter".to_string(),
+        measure(100_000, min_time, |n| {
+            for _ in 0..n {
+                black_box(limiter.apply(&rig, black_box(&pose)));
+            }
+        }),
+    );
+
+    for spec in &specs {
+        let mut aircraft = Aircraft::new(model.clone(), trimmed.state);
+        let mut algo = spec.build(dt).map_err(Error::internal)?;
+        let out0 = aircraft.outputs(&trimmed.controls);
+        algo.reset(&MotionSample {
+            specific_force_mps2: out0.specific_force_pilot_mps2,
+            rates_radps: out0.rates_body_radps,
+        });
+        let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, dt);
+        let mut felt = FeltMotionTracker::new(&rig, &Pose::NEUTRAL, dt);
+        let mut k = 0usize;
+        pipelines.insert(
+            spec.label.clone(),
+            measure(10_000, min_time, |n| {
+                for _ in 0..n {
+                    k += 1;
+                    let mut c = trimmed.controls;
+                    // A slow throttle wave keeps the flight moving.
+                    c.throttle = (trimmed.controls.throttle + 0.3 * ((k as f64) * 1e-4).sin())
+                        .clamp(0.0, 1.0);
+                    let o = aircraft.step(&c, dt);
+                    let cue = algo.step(&MotionSample {
+                        specific_force_mps2: o.specific_force_pilot_mps2,
+                        rates_radps: o.rates_body_radps,
+                    });
+                    let lim = limiter.apply(&rig, &cue.pose);
+                    black_box(felt.step(&rig, &lim.pose));
+                }
+            }),
+        );
+    }
+    Ok(BenchReport {
+        pipeline_steps_per_s: pipelines,
+        stage_steps_per_s: stages,
+    })
+}

@@ -1,0 +1,135 @@
+//! Recorded motion for `washout cue`: a CSV with columns
+//! `t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps` (any order, extra columns
+//! ignored), any sample rate, possibly uneven, resampled by linear interpolation onto the
+//! simulation step.
+
+use crate::cueing::MotionSample;
+use crate::error::InputError;
+use nalgebra::Vector3;
+
+pub const REQUIRED: [&str; 7] = [
+    "t_s", "f_x_mps2", "f_y_mps2", "f_z_mps2", "p_radps", "q_radps", "r_radps",
+];
+
+/// Parse the CSV text; errors name the file, line and column.
+pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let headers = reader
+        .headers()
+        .map_err(|e| {
+            InputError::new(name, format!("cannot read the header row: {e}")).at_line(Some(1))
+        })?
+        .clone();
+    let mut index = [0usize; 7];
+    for (k, col) in REQUIRED.iter().enumerate() {
+        index[k] = headers.iter().position(|h| h == *col).ok_or_else(|| {
+            InputError::new(name, "missing column")
+                .at_line(Some(1))
+                .field(*col)
+        })?;
+    }
+    let mut out: Vec<(f64, MotionSample)> = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e.position().map(|p| p.line() as usize);
+            InputError::new(name, format!("malformed row: {e}")).at_line(line)
+        })?;
+        let line = record.position().map(|p| p.line() as usize);
+        let mut v = [0.0; 7];
+        for k in 0..7 {
+            let cell = record.get(index[k]).unwrap_or("");
+            let x: f64 = cell.parse().map_err(|_| {
+                InputError::new(name, format!("`{cell}` is not a number"))
+                    .at_line(line)
+                    .field(REQUIRED[k])
+            })?;
+            if !x.is_finite() {
+                return Err(InputError::new(name, format!("value {x} is not finite"))
+                    .at_line(line)
+                    .field(REQUIRED[k]));
+            }
+            v[k] = x;
+        }
+        if let Some((t_prev, _)) = out.last() {
+            if v[0] <= *t_prev {
+                return Err(InputError::new(
+                    name,
+                    format!("time {} does not increase (previous {t_prev})", v[0]),
+                )
+                .at_line(line)
+                .field("t_s"));
+            }
+        }
+        out.push((
+            v[0],
+            MotionSample {
+                specific_force_mps2: Vector3::new(v[1], v[2], v[3]),
+                rates_radps: Vector3::new(v[4], v[5], v[6]),
+            },
+        ));
+    }
+    if out.len() < 2 {
+        return Err(InputError::new(name, "need at least two data rows"));
+    }
+    Ok(out)
+}
+
+/// Linear interpolation onto `t₀ + k·dt` from the first to the last sample time.
+pub fn resample(samples: &[(f64, MotionSample)], dt_s: f64) -> Vec<(f64, MotionSample)> {
+    let t0 = samples[0].0;
+    let t_end = samples[samples.len() - 1].0;
+    let steps = ((t_end - t0) / dt_s).floor() as usize;
+    let mut out = Vec::with_capacity(steps + 1);
+    let mut j = 0;
+    for k in 0..=steps {
+        let t = t0 + k as f64 * dt_s;
+        while j + 2 < samples.len() && samples[j + 1].0 < t {
+            j += 1;
+        }
+        let (ta, a) = samples[j];
+        let (tb, b) = samples[j + 1];
+        let s = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
+        out.push((
+            t - t0,
+            MotionSample {
+                specific_force_mps2: a.specific_force_mps2
+                    + (b.specific_force_mps2 - a.specific_force_mps2) * s,
+                rates_radps: a.rates_radps + (b.rates_radps - a.rates_radps) * s,
+            },
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uneven_samples_are_interpolated() {
+        let text = "t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n0,0,0,-9.8,0,0,0\n0.3,3,0,-9.8,0,0.3,0\n1.0,3,0,-9.8,0,0,0\n";
+        let s = parse("m.csv", text).unwrap();
+        let r = resample(&s, 0.1);
+        assert_eq!(r.len(), 11);
+        assert!((r[1].1.specific_force_mps2.x - 1.0).abs() < 1e-12);
+        assert!((r[5].1.rates_radps.y - 0.3 * 5.0 / 7.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_rows_name_line_and_column() {
+        let text = "t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n0,0,0,-9.8,0,0,0\n0.1,abc,0,-9.8,0,0,0\n";
+        let e = parse("m.csv", text).unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert_eq!(e.field.as_deref(), Some("f_x_mps2"));
+        let text =
+            "t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n0,0,0,-9.8,0,0,0\n0.1,0,0\n";
+        assert_eq!(parse("m.csv", text).unwrap_err().line, Some(3));
+        let text = "t_s,f_x_mps2\n0,0\n";
+        assert_eq!(
+            parse("m.csv", text).unwrap_err().field.as_deref(),
+            Some("f_y_mps2")
+        );
+    }
+}

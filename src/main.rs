@@ -108,7 +108,9 @@ fn matrix(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn design(algorithm: &str, as_json: bool) -> Result<()> {
+fn design(algorithm: &str, as_json: bool) -> Result<String> {
+    use std::fmt::Write as _;
+    let mut out = String::new();
     let specs = parse_list(algorithm)?;
     let params = match specs.first().map(|s| &s.params) {
         Some(washout::cueing::params::AlgorithmParams::Optimal(p)) if specs.len() == 1 => *p,
@@ -130,33 +132,45 @@ fn design(algorithm: &str, as_json: bool) -> Result<()> {
                 })
             })
             .collect();
-        println!(
+        let _ = writeln!(
+            out,
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({"channels": channels}))
                 .map_err(|e| Error::internal(e.to_string()))?
         );
-        return Ok(());
+        return Ok(out);
     }
     for d in &designs {
-        println!("== {} ==", d.name);
-        println!("A' P + P A - (P B + N) R^-1 (B' P + N') + Q = 0, K = R^-1 (B' P + N'), N = 0");
-        println!("A ={:.5}B ={:.5}Q ={:.5}R ={:.5}", d.a, d.b, d.q, d.r);
-        println!("P ={:.6}K ={:.6}", d.solution.p, d.solution.k);
-        println!(
+        let _ = writeln!(out, "== {} ==", d.name);
+        let _ = writeln!(
+            out,
+            "A' P + P A - (P B + N) R^-1 (B' P + N') + Q = 0, K = R^-1 (B' P + N'), N = 0"
+        );
+        let _ = writeln!(out, "A ={:.5}B ={:.5}Q ={:.5}R ={:.5}", d.a, d.b, d.q, d.r);
+        let _ = writeln!(out, "P ={:.6}K ={:.6}", d.solution.p, d.solution.k);
+        let _ = writeln!(
+            out,
             "Riccati relative residual: {:.3e}",
             d.solution.relative_residual
         );
-        println!("closed-loop eigenvalues:");
+        let _ = writeln!(out, "closed-loop eigenvalues:");
         for e in &d.closed_loop_eigenvalues {
-            println!("  {:+.6} {:+.6}i", e.0, e.1);
+            let _ = writeln!(out, "  {:+.6} {:+.6}i", e.0, e.1);
         }
-        println!("washout filter W(s) = C (sI - A)^-1 B + D:");
-        println!(
+        let _ = writeln!(out, "washout filter W(s) = C (sI - A)^-1 B + D:");
+        let _ = writeln!(
+            out,
             "A ={:.5}B ={:.5}C ={:.5}D ={:.5}",
             d.filter_a, d.filter_b, d.filter_c, d.filter_d
         );
     }
-    Ok(())
+    Ok(out)
+}
+
+/// Write to stdout; a closed pipe (`| head`) ends the output quietly.
+fn emit(text: &str) {
+    use std::io::Write as _;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
 fn run(cli: Cli) -> Result<ExitCode> {
@@ -219,7 +233,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Design { algorithm, json } => {
-            design(&algorithm, json)?;
+            emit(&design(&algorithm, json)?);
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench { json, seconds } => {

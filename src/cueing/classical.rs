@@ -149,13 +149,14 @@ impl ClassicalParams {
             self.angular_rate_limit_radps,
         )?;
         c.positive(&p("tilt_rate_limit_radps"), self.tilt_rate_limit_radps)?;
-        if let Some(order) = self.hp_order {
-            if order != 2 && order != 3 {
-                return Err(c.error(
-                    &p("hp_order"),
-                    format!("hp_order must be 2 or 3, not {order}"),
-                ));
-            }
+        if let Some(order) = self.hp_order
+            && order != 2
+            && order != 3
+        {
+            return Err(c.error(
+                &p("hp_order"),
+                format!("hp_order must be 2 or 3, not {order}"),
+            ));
         }
         for (axis, a) in [("x", &self.x), ("y", &self.y)] {
             c.range(

@@ -75,8 +75,8 @@ impl SwitchableCueing {
             let (l, t) = (self.handover_radps, h.elapsed_s);
             let decay = (-l * t).exp();
             let mut pose = out.pose.to_array();
-            for i in 0..6 {
-                pose[i] += (h.offset[i] + (h.rate[i] + l * h.offset[i]) * t) * decay;
+            for ((p, offset), rate) in pose.iter_mut().zip(h.offset).zip(h.rate) {
+                *p += (offset + (rate + l * offset) * t) * decay;
             }
             out.pose = Pose::from_array(pose);
             if l * t > 40.0 {

@@ -52,15 +52,15 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
             }
             v[k] = x;
         }
-        if let Some((t_prev, _)) = out.last() {
-            if v[0] <= *t_prev {
-                return Err(InputError::new(
-                    name,
-                    format!("time {} does not increase (previous {t_prev})", v[0]),
-                )
-                .at_line(line)
-                .field("t_s"));
-            }
+        if let Some((t_prev, _)) = out.last()
+            && v[0] <= *t_prev
+        {
+            return Err(InputError::new(
+                name,
+                format!("time {} does not increase (previous {t_prev})", v[0]),
+            )
+            .at_line(line)
+            .field("t_s"));
         }
         out.push((
             v[0],

@@ -43,6 +43,29 @@ impl<'a> Source<'a> {
     }
 }
 
+/// The text of a built-in data file by name, or of a file by path. `kind` names what it is
+/// ("aircraft", "platform", "scenario") for the messages. Returns (source name, text).
+pub fn read_named(
+    built_in: &[(&str, &str)],
+    name_or_path: &str,
+    kind: &str,
+) -> Result<(String, String), InputError> {
+    if let Some((name, text)) = built_in.iter().find(|(n, _)| *n == name_or_path) {
+        return Ok((format!("built-in {kind} {name}"), text.to_string()));
+    }
+    let text = std::fs::read_to_string(name_or_path).map_err(|e| {
+        let names: Vec<&str> = built_in.iter().map(|b| b.0).collect();
+        InputError::new(
+            name_or_path,
+            format!(
+                "cannot read {kind} file ({e}); built-in: {}",
+                names.join(", ")
+            ),
+        )
+    })?;
+    Ok((name_or_path.to_string(), text))
+}
+
 /// 1-based line of a byte offset.
 pub fn line_of_offset(text: &str, offset: usize) -> usize {
     let end = offset.min(text.len());

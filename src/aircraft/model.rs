@@ -143,19 +143,8 @@ pub struct AircraftModel {
 impl AircraftModel {
     /// Load a built-in aircraft by name, or a file by path.
     pub fn load(name_or_path: &str) -> Result<Self, InputError> {
-        if let Some((name, text)) = BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
-            return Self::from_toml(&Source::new(format!("built-in aircraft {name}"), text));
-        }
-        let text = std::fs::read_to_string(name_or_path).map_err(|e| {
-            InputError::new(
-                name_or_path,
-                format!(
-                    "cannot read aircraft file ({e}); built-in aircraft are: {}",
-                    BUILT_IN.iter().map(|b| b.0).collect::<Vec<_>>().join(", ")
-                ),
-            )
-        })?;
-        Self::from_toml(&Source::new(name_or_path, &text))
+        let (name, text) = crate::config::read_named(BUILT_IN, name_or_path, "aircraft")?;
+        Self::from_toml(&Source::new(name, &text))
     }
 
     pub fn from_toml(source: &Source) -> Result<Self, InputError> {

@@ -138,14 +138,12 @@ impl ClassicalParams {
     /// Check every value; `prefix` is the TOML table these came from (for error places).
     pub fn validate(&self, c: &Checker, prefix: &str) -> Result<(), InputError> {
         let p = |k: &str| format!("{prefix}{k}");
-        c.range(&p("scale"), self.scale, 0.0, 2.0)?;
-        c.range(&p("rotational_scale"), self.rotational_scale, 0.0, 2.0)?;
-        c.positive(
-            &p("specific_force_limit_mps2"),
+        super::validate_scaling(
+            c,
+            prefix,
+            self.scale,
+            self.rotational_scale,
             self.specific_force_limit_mps2,
-        )?;
-        c.positive(
-            &p("angular_rate_limit_radps"),
             self.angular_rate_limit_radps,
         )?;
         c.positive(&p("tilt_rate_limit_radps"), self.tilt_rate_limit_radps)?;

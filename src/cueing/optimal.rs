@@ -146,14 +146,12 @@ impl Default for OptimalParams {
 impl OptimalParams {
     pub fn validate(&self, c: &Checker, prefix: &str) -> Result<(), InputError> {
         let p = |k: &str| format!("{prefix}{k}");
-        c.range(&p("scale"), self.scale, 0.0, 2.0)?;
-        c.range(&p("rotational_scale"), self.rotational_scale, 0.0, 2.0)?;
-        c.positive(
-            &p("specific_force_limit_mps2"),
+        super::validate_scaling(
+            c,
+            prefix,
+            self.scale,
+            self.rotational_scale,
             self.specific_force_limit_mps2,
-        )?;
-        c.positive(
-            &p("angular_rate_limit_radps"),
             self.angular_rate_limit_radps,
         )?;
         c.range(

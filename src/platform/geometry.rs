@@ -94,17 +94,10 @@ impl RadialGeometry {
 }
 
 impl Rig {
+    /// Load a built-in platform by name, or a file by path.
     pub fn load(name_or_path: &str) -> Result<Self, InputError> {
-        if let Some((name, text)) = BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
-            return Self::from_toml(&Source::new(format!("built-in platform {name}"), text));
-        }
-        let text = std::fs::read_to_string(name_or_path).map_err(|e| {
-            InputError::new(
-                name_or_path,
-                format!("cannot read platform file ({e}); built-in platforms: default"),
-            )
-        })?;
-        Self::from_toml(&Source::new(name_or_path, &text))
+        let (name, text) = crate::config::read_named(BUILT_IN, name_or_path, "platform")?;
+        Self::from_toml(&Source::new(name, &text))
     }
 
     pub fn from_toml(source: &Source) -> Result<Self, InputError> {

@@ -85,20 +85,10 @@ fn set(c: &mut Controls, name: ControlName, v: f64) {
 }
 
 impl Scenario {
+    /// Load a built-in scenario by name, or a file by path.
     pub fn load(name_or_path: &str) -> Result<Self, InputError> {
-        if let Some((name, text)) = BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
-            return Self::from_toml(&Source::new(format!("built-in scenario {name}"), text));
-        }
-        let text = std::fs::read_to_string(name_or_path).map_err(|e| {
-            InputError::new(
-                name_or_path,
-                format!(
-                    "cannot read scenario file ({e}); built-in scenarios are: {}",
-                    BUILT_IN.iter().map(|b| b.0).collect::<Vec<_>>().join(", ")
-                ),
-            )
-        })?;
-        Self::from_toml(&Source::new(name_or_path, &text))
+        let (name, text) = crate::config::read_named(BUILT_IN, name_or_path, "scenario")?;
+        Self::from_toml(&Source::new(name, &text))
     }
 
     pub fn from_toml(source: &Source) -> Result<Self, InputError> {

@@ -27,6 +27,11 @@ pub struct Flow {
     pub alpha_rad: f64,
     pub beta_rad: f64,
     pub dynamic_pressure_pa: f64,
+    /// sin and cos of α and β, from the velocity components (no trigonometry needed).
+    pub sin_alpha: f64,
+    pub cos_alpha: f64,
+    pub sin_beta: f64,
+    pub cos_beta: f64,
 }
 
 /// Below this airspeed (m/s) the rate terms are evaluated at this speed (no division by zero).
@@ -34,22 +39,32 @@ const MIN_AIRSPEED_FOR_RATES_MPS: f64 = 1.0;
 
 impl Flow {
     pub fn from_body_velocity(velocity_body_mps: &Vector3<f64>, density_kgpm3: f64) -> Flow {
-        let airspeed = velocity_body_mps.norm();
         let (u, v, w) = (
             velocity_body_mps.x,
             velocity_body_mps.y,
             velocity_body_mps.z,
         );
-        let beta = if airspeed > 1e-9 {
-            (v / airspeed).clamp(-1.0, 1.0).asin()
+        let uw = (u * u + w * w).sqrt();
+        let airspeed = (uw * uw + v * v).sqrt();
+        let (sin_alpha, cos_alpha) = if uw > 1e-12 {
+            (w / uw, u / uw)
         } else {
-            0.0
+            (0.0, 1.0)
+        };
+        let (sin_beta, cos_beta) = if airspeed > 1e-9 {
+            ((v / airspeed).clamp(-1.0, 1.0), uw / airspeed)
+        } else {
+            (0.0, 1.0)
         };
         Flow {
             airspeed_mps: airspeed,
             alpha_rad: w.atan2(u),
-            beta_rad: beta,
+            beta_rad: sin_beta.asin(),
             dynamic_pressure_pa: 0.5 * density_kgpm3 * airspeed * airspeed,
+            sin_alpha,
+            cos_alpha,
+            sin_beta,
+            cos_beta,
         }
     }
 }
@@ -99,8 +114,8 @@ pub fn forces_and_moments(
         + span_factor * (a.yaw_p_per_rad * p + a.yaw_r_per_rad * r);
 
     let qs = flow.dynamic_pressure_pa * g.wing_area_m2;
-    let (sa, ca) = alpha.sin_cos();
-    let (sb, cb) = beta.sin_cos();
+    let (sa, ca) = (flow.sin_alpha, flow.cos_alpha);
+    let (sb, cb) = (flow.sin_beta, flow.cos_beta);
     // Unit vectors in body axes: along the velocity, and the lift direction.
     let along_velocity = Vector3::new(ca * cb, sb, sa * cb);
     let lift_direction = Vector3::new(sa, 0.0, -ca);

@@ -3,7 +3,6 @@
 //!
 //! Troposphere: `T = T₀ − L·H`, `p = p₀ (T/T₀)^(g₀/(R L))`.
 //! 11–20 km: `T = T₁₁`, `p = p₁₁ exp(−g₀ (H − 11000)/(R T₁₁))`. `ρ = p/(R T)`, `a = √(γ R T)`.
-//! Above 20 km the isothermal layer is extended (the model is not meant for that height).
 
 use crate::frames::STANDARD_GRAVITY_MPS2;
 
@@ -34,11 +33,11 @@ pub fn geopotential_altitude_m(geometric_m: f64) -> f64 {
     EARTH_RADIUS_M * geometric_m / (EARTH_RADIUS_M + geometric_m)
 }
 
-/// ISA at geopotential altitude `h_m` (clamped below at −1000 m, the table's usual start).
-pub fn isa(geopotential_m: f64) -> AirProperties {
+/// Temperature (K) and pressure (Pa) at geopotential altitude (clamped below at −1000 m).
+fn temperature_and_pressure(geopotential_m: f64) -> (f64, f64) {
     let h = geopotential_m.max(-1000.0);
     let exponent = STANDARD_GRAVITY_MPS2 / (GAS_CONSTANT_JPKGK * LAPSE_RATE_KPM);
-    let (temperature_k, pressure_pa) = if h <= TROPOPAUSE_ALTITUDE_M {
+    if h <= TROPOPAUSE_ALTITUDE_M {
         let t = SEA_LEVEL_TEMPERATURE_K - LAPSE_RATE_KPM * h;
         (
             t,
@@ -52,7 +51,13 @@ pub fn isa(geopotential_m: f64) -> AirProperties {
                 / (GAS_CONSTANT_JPKGK * TROPOPAUSE_TEMPERATURE_K))
                 .exp();
         (TROPOPAUSE_TEMPERATURE_K, p)
-    };
+    }
+}
+
+/// ISA at geopotential altitude `geopotential_m` (clamped below at −1000 m). Above 20 km
+/// the isothermal layer is extended (the model is not meant for that height).
+pub fn isa(geopotential_m: f64) -> AirProperties {
+    let (temperature_k, pressure_pa) = temperature_and_pressure(geopotential_m);
     AirProperties {
         temperature_k,
         pressure_pa,
@@ -62,8 +67,10 @@ pub fn isa(geopotential_m: f64) -> AirProperties {
 }
 
 /// Density only, the quantity the flight model needs every derivative evaluation.
+#[inline]
 pub fn density_kgpm3(geopotential_m: f64) -> f64 {
-    isa(geopotential_m).density_kgpm3
+    let (t, p) = temperature_and_pressure(geopotential_m);
+    p / (GAS_CONSTANT_JPKGK * t)
 }
 
 #[cfg(test)]

@@ -161,17 +161,16 @@ fn evaluate(model: &AircraftModel, state: &AircraftState, controls: &Controls) -
     );
     let force = aero_force + Vector3::new(prop.thrust_n, 0.0, 0.0);
     let specific_force = force / model.mass_kg;
-    let gravity_body =
-        state
-            .attitude
-            .inverse_transform_vector(&Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2));
+    // One rotation matrix serves both directions (ned_from_body and its transpose).
+    let ned_from_body = state.attitude.to_rotation_matrix().into_inner();
+    let gravity_body = ned_from_body.transpose() * Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2);
     let v = state.velocity_body_mps;
     let v_dot = specific_force + gravity_body - w.cross(&v);
     let i = &model.inertia_kgm2;
     let w_dot = model.inertia_inv * (aero_moment - w.cross(&(i * w)));
     let q = state.attitude.quaternion();
     let q_dot = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
-    let velocity_ned = state.attitude.transform_vector(&v);
+    let velocity_ned = ned_from_body * v;
 
     let mut d = StateVector::zeros();
     d.fixed_rows_mut::<3>(0).copy_from(&velocity_ned);

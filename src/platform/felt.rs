@@ -7,7 +7,7 @@
 
 use super::geometry::Rig;
 use crate::frames::{Pose, STANDARD_GRAVITY_MPS2, body_rates_from_euler_rates};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// Specific force (m/s²) and angular rate (rad/s) felt at the head, cab axes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,15 +23,14 @@ pub struct FeltMotionTracker {
     pose: Pose,
 }
 
-fn head_in_base(rig: &Rig, pose: &Pose) -> Vector3<f64> {
-    Vector3::new(pose.x_m, pose.y_m, rig.neutral_z_m + pose.z_m)
-        + pose.rotation() * rig.pilot_head_m
+fn head_in_base(rig: &Rig, pose: &Pose, r: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(pose.x_m, pose.y_m, rig.neutral_z_m + pose.z_m) + r * rig.pilot_head_m
 }
 
 impl FeltMotionTracker {
     /// Start at rest in `pose`.
     pub fn new(rig: &Rig, pose: &Pose, dt_s: f64) -> Self {
-        let h = head_in_base(rig, pose);
+        let h = head_in_base(rig, pose, &pose.rotation());
         FeltMotionTracker {
             dt_s,
             head_m: [h, h],
@@ -41,9 +40,9 @@ impl FeltMotionTracker {
 
     /// What is felt at `pose`, reached one step after the previous call.
     pub fn step(&mut self, rig: &Rig, pose: &Pose) -> FeltMotion {
-        let h = head_in_base(rig, pose);
-        let accel = (h - 2.0 * self.head_m[0] + self.head_m[1]) / (self.dt_s * self.dt_s);
         let r = pose.rotation();
+        let h = head_in_base(rig, pose, &r);
+        let accel = (h - 2.0 * self.head_m[0] + self.head_m[1]) / (self.dt_s * self.dt_s);
         let f = r.transpose() * (accel - Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2));
         let euler_rates = Vector3::new(
             pose.roll_rad - self.pose.roll_rad,

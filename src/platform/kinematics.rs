@@ -7,12 +7,17 @@
 
 use super::geometry::Rig;
 use crate::frames::Pose;
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Leg vectors (base frame) for a pose relative to neutral.
 #[inline]
 pub fn leg_vectors(rig: &Rig, pose: &Pose) -> [Vector3<f64>; 6] {
-    let r = pose.rotation();
+    leg_vectors_with_rotation(rig, pose, &pose.rotation())
+}
+
+/// [`leg_vectors`] with the pose's rotation matrix already computed.
+#[inline]
+pub fn leg_vectors_with_rotation(rig: &Rig, pose: &Pose, r: &Matrix3<f64>) -> [Vector3<f64>; 6] {
     let t = Vector3::new(pose.x_m, pose.y_m, rig.neutral_z_m + pose.z_m);
     std::array::from_fn(|i| t + r * rig.top_joints_m[i] - rig.base_joints_m[i])
 }

@@ -9,46 +9,77 @@
 //! along its own direction from the previous pose. Either case sets `limited`.
 
 use super::geometry::Rig;
-use super::kinematics::leg_vectors;
+use super::kinematics::leg_vectors_with_rotation;
 use crate::frames::Pose;
 
 /// Why a pose is outside the workspace.
-pub fn check(rig: &Rig, pose: &Pose) -> Result<[f64; 6], String> {
-    if !pose.is_finite() {
-        return Err("pose is not finite".into());
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Violation {
+    NotFinite,
+    /// Leg (0-based) length (m).
+    LegLength(usize, f64),
+    /// Leg (0-based) base joint angle from vertical (rad).
+    BaseJoint(usize, f64),
+    /// Leg (0-based) top joint deviation from perpendicular (rad).
+    TopJoint(usize, f64),
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Violation::NotFinite => write!(f, "pose is not finite"),
+            Violation::LegLength(i, l) => {
+                write!(f, "leg {} length {l:.4} m outside its limits", i + 1)
+            }
+            Violation::BaseJoint(i, a) => write!(
+                f,
+                "leg {} base joint angle {:.1} deg",
+                i + 1,
+                a.to_degrees()
+            ),
+            Violation::TopJoint(i, a) => {
+                write!(f, "leg {} top joint angle {:.1} deg", i + 1, a.to_degrees())
+            }
+        }
     }
-    let legs = leg_vectors(rig, pose);
+}
+
+/// Leg lengths of a pose inside the workspace, or the first violation. Angles are compared
+/// through their cosine/sine, so the check needs no inverse trigonometry.
+pub fn check(rig: &Rig, pose: &Pose) -> Result<[f64; 6], Violation> {
+    if !pose.is_finite() {
+        return Err(Violation::NotFinite);
+    }
     let r = pose.rotation();
+    let legs = leg_vectors_with_rotation(rig, pose, &r);
+    let (min, max) = (
+        rig.leg_min_m + rig.leg_margin_m,
+        rig.leg_max_m - rig.leg_margin_m,
+    );
+    let cos_base_max = rig.base_joint_max_angle_rad.cos();
+    let sin_top_max = rig.top_joint_max_angle_rad.sin();
     let mut lengths = [0.0; 6];
     for (i, l) in legs.iter().enumerate() {
         let len = l.norm();
         lengths[i] = len;
-        if len < rig.leg_min_m + rig.leg_margin_m || len > rig.leg_max_m - rig.leg_margin_m {
-            return Err(format!(
-                "leg {} length {len:.4} m outside its limits",
-                i + 1
-            ));
+        if !(min..=max).contains(&len) {
+            return Err(Violation::LegLength(i, len));
         }
         // Base frame z is down; the leg points up from the base joint (negative z).
-        let from_vertical = (-l.z / len).clamp(-1.0, 1.0).acos();
-        if from_vertical > rig.base_joint_max_angle_rad {
-            return Err(format!(
-                "leg {} base joint angle {:.1} deg",
-                i + 1,
-                from_vertical.to_degrees()
+        let cos_from_vertical = -l.z / len;
+        if cos_from_vertical < cos_base_max {
+            return Err(Violation::BaseJoint(
+                i,
+                cos_from_vertical.clamp(-1.0, 1.0).acos(),
             ));
         }
+        // Deviation from perpendicular to the radial direction: |asin(cos(leg, radial))|.
         let radial = r * rig.top_joints_m[i];
         let radial_len = radial.norm();
         if radial_len > 1e-9 {
-            let cos = (l.dot(&radial) / (len * radial_len)).clamp(-1.0, 1.0);
-            let from_perpendicular = (std::f64::consts::FRAC_PI_2 - cos.acos()).abs();
-            if from_perpendicular > rig.top_joint_max_angle_rad {
-                return Err(format!(
-                    "leg {} top joint angle {:.1} deg",
-                    i + 1,
-                    from_perpendicular.to_degrees()
-                ));
+            let cos = l.dot(&radial) / (len * radial_len);
+            if cos.abs() > sin_top_max {
+                return Err(Violation::TopJoint(i, cos.clamp(-1.0, 1.0).asin().abs()));
             }
         }
     }

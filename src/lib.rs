@@ -13,5 +13,6 @@ pub mod cueing;
 pub mod error;
 pub mod frames;
 pub mod platform;
+pub mod render;
 pub mod scenario;
 pub mod table;

@@ -22,6 +22,103 @@ struct Cli {
     command: Command,
 }
 
+/// Offscreen frames of the rig (`--render`).
+#[derive(clap::Args, Debug, Clone)]
+struct RenderArgs {
+    /// Also write PNG frames of each rig and side-by-side strips to DIR/frames/.
+    #[arg(long)]
+    render: bool,
+    /// Frames per second of simulation time.
+    #[arg(long, default_value_t = 10.0)]
+    fps: f64,
+    /// Frame size of one rig, WIDTHxHEIGHT in pixels.
+    #[arg(long, default_value = "640x360")]
+    size: String,
+    /// Camera: azimuth (deg from forward toward right), elevation (deg), distance (m).
+    #[arg(long, default_value = "65,18,3.4")]
+    camera: String,
+}
+
+impl RenderArgs {
+    fn settings(&self) -> std::result::Result<washout::render::frames::FrameSettings, InputError> {
+        if !self.fps.is_finite() || self.fps <= 0.0 || self.fps > 1000.0 {
+            return Err(InputError::new(
+                "--fps",
+                format!("{} is not a frame rate in 0…1000 fps", self.fps),
+            ));
+        }
+        let size_err = || {
+            InputError::new(
+                "--size",
+                format!("`{}` is not WIDTHxHEIGHT with each 16…8192", self.size),
+            )
+        };
+        let (w, h) = self.size.split_once(['x', 'X']).ok_or_else(size_err)?;
+        let (width, height): (u32, u32) = (
+            w.trim().parse().map_err(|_| size_err())?,
+            h.trim().parse().map_err(|_| size_err())?,
+        );
+        if !(16..=8192).contains(&width) || !(16..=8192).contains(&height) {
+            return Err(size_err());
+        }
+        let cam_err = || {
+            InputError::new(
+                "--camera",
+                format!(
+                    "`{}` is not AZIMUTH_DEG,ELEVATION_DEG,DISTANCE_M",
+                    self.camera
+                ),
+            )
+        };
+        let v: Vec<f64> = self
+            .camera
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|_| cam_err())?;
+        if v.len() != 3
+            || v.iter().any(|x| !x.is_finite())
+            || !(0.3..=30.0).contains(&v[2])
+            || !(-89.0..=89.0).contains(&v[1])
+        {
+            return Err(cam_err());
+        }
+        let camera = washout::render::OrbitCamera {
+            azimuth_deg: v[0],
+            elevation_deg: v[1],
+            distance_m: v[2],
+            ..Default::default()
+        };
+        Ok(washout::render::frames::FrameSettings {
+            fps: self.fps,
+            width,
+            height,
+            camera,
+        })
+    }
+}
+
+/// Render frames after a run, with a progress line on stderr.
+fn render_frames(
+    out: &std::path::Path,
+    result: &washout::scenario::RunResult,
+    rig: &Rig,
+    settings: &washout::render::frames::FrameSettings,
+) -> Result<()> {
+    let mut last_percent = usize::MAX;
+    let dir =
+        washout::render::frames::write_frames(out, &result.lanes, rig, settings, |done, total| {
+            let percent = done * 100 / total.max(1);
+            if percent != last_percent && percent % 10 == 0 {
+                eprintln!("rendering frames: {done}/{total}");
+                last_percent = percent;
+            }
+        })
+        .map_err(|e| Error::internal(format!("rendering failed: {e}")))?;
+    println!("wrote {}", dir.display());
+    Ok(())
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Fly a scenario and run it through the cueing algorithms and the platform.
@@ -45,6 +142,8 @@ enum Command {
         /// CSV rate (Hz); must divide the simulation rate.
         #[arg(long = "log-rate", default_value_t = 100.0)]
         log_rate: f64,
+        #[command(flatten)]
+        render: RenderArgs,
     },
     /// Replay recorded motion (CSV) through the cueing algorithms and the platform.
     Cue {
@@ -183,8 +282,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
             out,
             rate,
             log_rate,
+            render,
         } => {
             let rates = Rates::new(rate, log_rate)?;
+            let frame_settings = render.settings()?;
             let scenario = Scenario::load(&scenario)?;
             let model = AircraftModel::load(&aircraft)?;
             let rig = Rig::load(&platform)?;
@@ -199,6 +300,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 rig: &rig,
             };
             report_files(&write_outputs(&out, &info, &result)?);
+            if render.render {
+                render_frames(&out, &result, &rig, &frame_settings)?;
+            }
             Ok(finish(&result.termination))
         }
         Command::Cue {

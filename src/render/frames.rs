@@ -1,0 +1,208 @@
+//! Headless frames: `DIR/frames/<label>/frame_NNNNN.png` for each algorithm and
+//! `DIR/frames/side_by_side_NNNNN.png` with one labelled rig per algorithm at the same
+//! instant; `DIR/frames/frames.csv` gives each frame's simulation time. Written under
+//! `frames.partial/` and renamed when complete.
+
+use super::camera::OrbitCamera;
+use super::offscreen::{Frame, Offscreen, RenderError};
+use super::scene::{self, RigState};
+use crate::platform::Rig;
+use crate::scenario::{Lane, Row};
+use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
+use image::{ImageEncoder, Rgba, RgbaImage};
+use std::path::{Path, PathBuf};
+
+/// Settings of the frame writer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameSettings {
+    pub fps: f64,
+    pub width: u32,
+    pub height: u32,
+    pub camera: OrbitCamera,
+}
+
+/// Height of the label bar above each rig in the side-by-side strip (px).
+pub const LABEL_BAR_PX: u32 = 30;
+
+/// The rig state of a logged row.
+pub fn rig_state(row: &Row) -> RigState {
+    RigState {
+        pose: row.pose,
+        legs_m: row.legs_m,
+        limited: row.limited,
+        aircraft_attitude_rad: row
+            .aircraft
+            .map(|a| (a.outputs.roll_rad, a.outputs.pitch_rad)),
+    }
+}
+
+/// Draw `text` with its top-left corner at (x, y), `px` high.
+pub fn draw_text(img: &mut RgbaImage, x: f32, y: f32, px: f32, text: &str, color: [u8; 3]) {
+    let Ok(font) = FontRef::try_from_slice(epaint_default_fonts::UBUNTU_LIGHT) else {
+        return;
+    };
+    let scaled = font.as_scaled(PxScale::from(px));
+    let mut caret = x;
+    let baseline = y + scaled.ascent();
+    for ch in text.chars() {
+        let id = font.glyph_id(ch);
+        let glyph = id.with_scale_and_position(PxScale::from(px), ab_glyph::point(caret, baseline));
+        caret += scaled.h_advance(id);
+        let Some(outline) = font.outline_glyph(glyph) else {
+            continue;
+        };
+        let bounds = outline.px_bounds();
+        outline.draw(|gx, gy, coverage| {
+            let (px_x, px_y) = (
+                bounds.min.x as i64 + gx as i64,
+                bounds.min.y as i64 + gy as i64,
+            );
+            if px_x < 0 || px_y < 0 || px_x >= img.width() as i64 || px_y >= img.height() as i64 {
+                return;
+            }
+            let p = img.get_pixel_mut(px_x as u32, px_y as u32);
+            for k in 0..3 {
+                p.0[k] =
+                    (p.0[k] as f32 * (1.0 - coverage) + color[k] as f32 * coverage).round() as u8;
+            }
+        });
+    }
+}
+
+/// Compose rigs side by side under labelled bars.
+pub fn side_by_side(frames: &[(String, Frame)], t_s: f64) -> RgbaImage {
+    let (w, h) = frames.first().map(|f| f.1.dimensions()).unwrap_or((1, 1));
+    let mut strip = RgbaImage::from_pixel(
+        w * frames.len() as u32,
+        h + LABEL_BAR_PX,
+        Rgba([24, 26, 32, 255]),
+    );
+    for (k, (label, frame)) in frames.iter().enumerate() {
+        image::imageops::replace(
+            &mut strip,
+            frame,
+            (k as u32 * w) as i64,
+            LABEL_BAR_PX as i64,
+        );
+        draw_text(
+            &mut strip,
+            k as f32 * w as f32 + 10.0,
+            5.0,
+            20.0,
+            &format!("{label}   t = {t_s:.2} s"),
+            [235, 235, 240],
+        );
+        // Thin separator between rigs.
+        if k > 0 {
+            for y in 0..strip.height() {
+                strip.put_pixel(k as u32 * w, y, Rgba([90, 90, 100, 255]));
+            }
+        }
+    }
+    strip
+}
+
+/// PNG with fast compression (frames are many).
+pub fn write_png(path: &Path, img: &RgbaImage) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let encoder = image::codecs::png::PngEncoder::new_with_quality(
+        std::io::BufWriter::new(file),
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Sub,
+    );
+    encoder
+        .write_image(
+            img.as_raw(),
+            img.width(),
+            img.height(),
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Errors of the frame writer.
+#[derive(Debug, thiserror::Error)]
+pub enum FramesError {
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error("{0}")]
+    Io(String),
+}
+
+/// Frame times from 0 to the end of the shortest lane, at `fps`.
+pub fn frame_times(lanes: &[Lane], fps: f64) -> Vec<f64> {
+    let end = lanes
+        .iter()
+        .filter_map(|l| l.rows.last())
+        .map(|r| r.t_s)
+        .fold(f64::INFINITY, f64::min);
+    if !end.is_finite() {
+        return Vec::new();
+    }
+    let n = (end * fps).floor() as usize;
+    (0..=n).map(|k| k as f64 / fps).collect()
+}
+
+/// The logged row nearest `t_s` (rows are sorted by time).
+pub fn row_at(rows: &[Row], t_s: f64) -> &Row {
+    let i = rows.partition_point(|r| r.t_s < t_s).min(rows.len() - 1);
+    if i > 0 && (rows[i - 1].t_s - t_s).abs() <= (rows[i].t_s - t_s).abs() {
+        &rows[i - 1]
+    } else {
+        &rows[i]
+    }
+}
+
+/// Render every frame; returns the frames folder.
+pub fn write_frames(
+    dir: &Path,
+    lanes: &[Lane],
+    rig: &Rig,
+    settings: &FrameSettings,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<PathBuf, FramesError> {
+    let io = |e: std::io::Error, p: &Path| FramesError::Io(format!("{}: {e}", p.display()));
+    let partial = dir.join("frames.partial");
+    let done = dir.join("frames");
+    if partial.exists() {
+        std::fs::remove_dir_all(&partial).map_err(|e| io(e, &partial))?;
+    }
+    for lane in lanes {
+        let d = partial.join(&lane.spec.label);
+        std::fs::create_dir_all(&d).map_err(|e| io(e, &d))?;
+    }
+    let mut offscreen = Offscreen::new(settings.width, settings.height)?;
+    let times = frame_times(lanes, settings.fps);
+    let mut index = String::from("frame,t_s\n");
+    for (k, &t) in times.iter().enumerate() {
+        let mut rendered = Vec::with_capacity(lanes.len());
+        for lane in lanes {
+            let items = scene::build(rig, &rig_state(row_at(&lane.rows, t)));
+            let frame = offscreen.render(&items, &settings.camera)?;
+            let path = partial
+                .join(&lane.spec.label)
+                .join(format!("frame_{k:05}.png"));
+            write_png(&path, &frame).map_err(FramesError::Io)?;
+            rendered.push((lane.spec.label.clone(), frame));
+        }
+        let strip = side_by_side(&rendered, t);
+        write_png(&partial.join(format!("side_by_side_{k:05}.png")), &strip)
+            .map_err(FramesError::Io)?;
+        index += &format!("{k},{t}\n");
+        progress(k + 1, times.len());
+    }
+    std::fs::write(partial.join("frames.csv"), index).map_err(|e| io(e, &partial))?;
+    std::fs::write(
+        partial.join("adapter.txt"),
+        format!(
+            "{} ({}, {})\n",
+            offscreen.adapter.name, offscreen.adapter.backend, offscreen.adapter.device_type
+        ),
+    )
+    .map_err(|e| io(e, &partial))?;
+    if done.exists() {
+        std::fs::remove_dir_all(&done).map_err(|e| io(e, &done))?;
+    }
+    std::fs::rename(&partial, &done).map_err(|e| io(e, &done))?;
+    Ok(done)
+}

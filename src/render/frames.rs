@@ -61,9 +61,8 @@ pub fn draw_text(img: &mut RgbaImage, x: f32, y: f32, px: f32, text: &str, color
                 return;
             }
             let p = img.get_pixel_mut(px_x as u32, px_y as u32);
-            for k in 0..3 {
-                p.0[k] =
-                    (p.0[k] as f32 * (1.0 - coverage) + color[k] as f32 * coverage).round() as u8;
+            for (channel, &c) in p.0.iter_mut().zip(color.iter()) {
+                *channel = (*channel as f32 * (1.0 - coverage) + c as f32 * coverage).round() as u8;
             }
         });
     }

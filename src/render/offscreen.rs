@@ -46,8 +46,21 @@ const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 impl Offscreen {
     /// Open a device (honouring `WGPU_BACKEND` and friends) and targets of `width × height`.
     pub fn new(width: u32, height: u32) -> Result<Offscreen, RenderError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        Self::with_backends(width, height, None)
+    }
+
+    /// As [`Offscreen::new`], restricted to `backends` when given (tests pin Vulkan so that
+    /// golden images come from one driver).
+    pub fn with_backends(
+        width: u32,
+        height: u32,
+        backends: Option<wgpu::Backends>,
+    ) -> Result<Offscreen, RenderError> {
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if let Some(b) = backends {
+            descriptor.backends = b;
+        }
+        let instance = wgpu::Instance::new(descriptor);
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
             force_fallback_adapter: false,

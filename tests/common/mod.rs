@@ -44,3 +44,94 @@ pub fn max_of(rows: &[Row], t0: f64, t1: f64, f: impl Fn(&Row) -> f64) -> f64 {
 pub fn min_of(rows: &[Row], t0: f64, t1: f64, f: impl Fn(&Row) -> f64) -> f64 {
     window(rows, t0, t1).map(f).fold(f64::INFINITY, f64::min)
 }
+
+/// An offscreen renderer on the software adapter, preferring Vulkan (lavapipe) so golden
+/// images come from one driver, else any adapter. `None` (with a loud note) when there is
+/// none and CI is not set; under `CI=true` a missing adapter fails the test.
+pub fn offscreen(width: u32, height: u32) -> Option<washout::render::Offscreen> {
+    use washout::render::Offscreen;
+    let pinned = std::env::var("WGPU_BACKEND").is_ok();
+    let attempt = if pinned {
+        Offscreen::new(width, height)
+    } else {
+        Offscreen::with_backends(width, height, Some(wgpu::Backends::VULKAN))
+            .or_else(|_| Offscreen::new(width, height))
+    };
+    match attempt {
+        Ok(o) => {
+            eprintln!(
+                "offscreen adapter: {} ({}, {})",
+                o.adapter.name, o.adapter.backend, o.adapter.device_type
+            );
+            Some(o)
+        }
+        Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => {
+            panic!("CI=true and no graphics adapter: {e}")
+        }
+        Err(e) => {
+            eprintln!(
+                "SKIPPED: no graphics adapter ({e}); install mesa-vulkan-drivers (make deps)"
+            );
+            None
+        }
+    }
+}
+
+/// Compare with a stored reference: writes the reference when missing, and
+/// `NAME-actual.png` / `NAME-diff.png` beside it on failure. Tolerance: mean absolute channel
+/// difference below 1.5 and under 0.5 % of pixels differing by more than 24 in a channel.
+pub fn assert_matches_golden(name: &str, actual: &image::RgbaImage) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    std::fs::create_dir_all(&dir).unwrap();
+    let reference_path = dir.join(format!("{name}.png"));
+    let Ok(reference) = image::open(&reference_path) else {
+        actual.save(&reference_path).unwrap();
+        eprintln!(
+            "NOTE: golden image {} was missing and has been written",
+            reference_path.display()
+        );
+        return;
+    };
+    let reference = reference.to_rgba8();
+    assert_eq!(
+        reference.dimensions(),
+        actual.dimensions(),
+        "{name}: size differs"
+    );
+    let mut diff = image::RgbaImage::new(actual.width(), actual.height());
+    let (mut sum, mut over) = (0u64, 0u64);
+    for (x, y, a) in actual.enumerate_pixels() {
+        let r = reference.get_pixel(x, y);
+        let d: [u8; 3] = std::array::from_fn(|k| a.0[k].abs_diff(r.0[k]));
+        sum += d.iter().map(|&v| v as u64).sum::<u64>();
+        let max = *d.iter().max().unwrap();
+        if max > 24 {
+            over += 1;
+        }
+        diff.put_pixel(
+            x,
+            y,
+            image::Rgba([
+                max.saturating_mul(8),
+                max.saturating_mul(8),
+                max.saturating_mul(8),
+                255,
+            ]),
+        );
+    }
+    let pixels = (actual.width() * actual.height()) as f64;
+    let mean = sum as f64 / (3.0 * pixels);
+    let fraction = over as f64 / pixels;
+    if mean >= 1.5 || fraction >= 0.005 {
+        actual.save(dir.join(format!("{name}-actual.png"))).unwrap();
+        diff.save(dir.join(format!("{name}-diff.png"))).unwrap();
+        panic!(
+            "{name}: differs from golden image (mean {mean:.3}, {:.3} % pixels over 24); see tests/golden/{name}-actual.png and -diff.png",
+            fraction * 100.0
+        );
+    }
+    eprintln!(
+        "{name}: mean diff {mean:.3}, {:.4} % pixels over 24",
+        fraction * 100.0
+    );
+}

@@ -1,0 +1,103 @@
+//! Offscreen renders of the rig at fixed poses match stored golden images within a
+//! tolerance, and the frames of a throttle-step run change over time (the platform visibly
+//! pitches nose-up after the step).
+
+mod common;
+use washout::frames::Pose;
+use washout::platform::{Rig, kinematics};
+use washout::render::frames::{rig_state, row_at};
+use washout::render::{OrbitCamera, RigState, scene};
+
+const W: u32 = 320;
+const H: u32 = 180;
+
+fn state(rig: &Rig, pose: Pose, limited: bool) -> RigState {
+    RigState {
+        pose,
+        legs_m: kinematics::inverse(rig, &pose),
+        limited,
+        aircraft_attitude_rad: Some((pose.roll_rad, pose.pitch_rad)),
+    }
+}
+
+#[test]
+fn rig_at_fixed_poses_matches_golden_images() {
+    let Some(mut offscreen) = common::offscreen(W, H) else {
+        return;
+    };
+    let rig = Rig::load("default").unwrap();
+    let camera = OrbitCamera::default();
+    let poses = [
+        ("rig_neutral", Pose::NEUTRAL, false),
+        (
+            "rig_pitch_up",
+            Pose {
+                pitch_rad: 0.15,
+                x_m: 0.05,
+                ..Pose::NEUTRAL
+            },
+            false,
+        ),
+        (
+            "rig_roll_heave",
+            Pose {
+                roll_rad: -0.12,
+                z_m: -0.08,
+                y_m: 0.06,
+                yaw_rad: 0.1,
+                ..Pose::NEUTRAL
+            },
+            false,
+        ),
+        (
+            "rig_limited",
+            Pose {
+                x_m: 0.15,
+                pitch_rad: -0.1,
+                ..Pose::NEUTRAL
+            },
+            true,
+        ),
+    ];
+    for (name, pose, limited) in poses {
+        let frame = offscreen
+            .render(&scene::build(&rig, &state(&rig, pose, limited)), &camera)
+            .unwrap();
+        assert_eq!(frame.dimensions(), (W, H));
+        common::assert_matches_golden(name, &frame);
+    }
+}
+
+/// Mean absolute channel difference of two frames.
+fn mean_diff(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
+    let sum: u64 = a
+        .pixels()
+        .zip(b.pixels())
+        .map(|(p, q)| (0..3).map(|k| p.0[k].abs_diff(q.0[k]) as u64).sum::<u64>())
+        .sum();
+    sum as f64 / (3.0 * (a.width() * a.height()) as f64)
+}
+
+#[test]
+fn throttle_step_frames_change_and_match_golden() {
+    let Some(mut offscreen) = common::offscreen(W, H) else {
+        return;
+    };
+    let rig = Rig::load("default").unwrap();
+    let camera = OrbitCamera::default();
+    let result = common::run("throttle-step", "classical", 100.0);
+    let rows = &result.lanes[0].rows;
+    let before = offscreen
+        .render(&scene::build(&rig, &rig_state(row_at(rows, 9.9))), &camera)
+        .unwrap();
+    let after = offscreen
+        .render(&scene::build(&rig, &rig_state(row_at(rows, 14.0))), &camera)
+        .unwrap();
+    let d = mean_diff(&before, &after);
+    assert!(
+        d > 0.3,
+        "frames before and after the throttle step barely differ ({d})"
+    );
+    assert!(row_at(rows, 14.0).pose.pitch_rad > row_at(rows, 9.9).pose.pitch_rad);
+    common::assert_matches_golden("throttle_step_classical_t14", &after);
+}

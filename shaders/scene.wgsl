@@ -56,8 +56,25 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     }
     let l = normalize(globals.light_dir.xyz);
     let diffuse = max(dot(n, l), 0.0);
-    let h = normalize(l + to_eye);
-    let specular = pow(max(dot(n, h), 0.0), 48.0) * 0.2;
-    let rgb = in.color.rgb * (globals.ambient.rgb + vec3<f32>(0.75) * diffuse) + vec3<f32>(specular);
-    return vec4<f32>(rgb, in.color.a);
+    let rgb = in.color.rgb * (globals.ambient.rgb + vec3<f32>(0.75) * diffuse);
+    return vec4<f32>(rgb, 1.0);
+}
+
+// The ground grid: unlit lines, colour carried in the vertex "normal" slot.
+struct LineOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) color: vec3<f32>,
+};
+
+@vertex
+fn vs_line(@location(0) position: vec3<f32>, @location(1) color: vec3<f32>) -> LineOut {
+    var out: LineOut;
+    out.clip = globals.clip_from_world * vec4<f32>(position, 1.0);
+    out.color = color;
+    return out;
+}
+
+@fragment
+fn fs_line(in: LineOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(in.color, 1.0);
 }

@@ -15,6 +15,61 @@ use std::time::{Duration, Instant};
 pub struct BenchReport {
     pub pipeline_steps_per_s: std::collections::BTreeMap<String, f64>,
     pub stage_steps_per_s: std::collections::BTreeMap<String, f64>,
+    /// Offscreen render + read-back of one 1280×720 frame (`--render`), without and with
+    /// 4× multisampling.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub render_1280x720: Vec<RenderTiming>,
+}
+
+/// Milliseconds per offscreen frame (scene build + render + read-back).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RenderTiming {
+    pub adapter: String,
+    pub msaa_samples: u32,
+    pub frames: usize,
+    pub median_ms: f64,
+    pub p90_ms: f64,
+}
+
+/// Time `frames` offscreen renders of the default rig at 1280×720, moving the pose each frame.
+pub fn render(frames: usize, sample_count: u32) -> Result<RenderTiming> {
+    use crate::render::{Offscreen, OrbitCamera, RigState, scene};
+    let rig = Rig::load("default")?;
+    let mut offscreen = Offscreen::with_options(1280, 720, None, sample_count)
+        .map_err(|e| Error::internal(e.to_string()))?;
+    let camera = OrbitCamera::default();
+    let mut times = Vec::with_capacity(frames);
+    for k in 0..frames + 3 {
+        let pose = Pose {
+            pitch_rad: 0.1 * (k as f64 * 0.2).sin(),
+            x_m: 0.05 * (k as f64 * 0.3).cos(),
+            ..Pose::NEUTRAL
+        };
+        let state = RigState {
+            pose,
+            legs_m: kinematics::inverse(&rig, &pose),
+            limited: false,
+            aircraft_attitude_rad: Some((0.0, 0.0)),
+        };
+        let start = Instant::now();
+        let items = scene::build(&rig, &state);
+        black_box(
+            offscreen
+                .render(&items, &camera)
+                .map_err(|e| Error::internal(e.to_string()))?,
+        );
+        if k >= 3 {
+            times.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(RenderTiming {
+        adapter: format!("{} ({})", offscreen.adapter.name, offscreen.adapter.backend),
+        msaa_samples: sample_count,
+        frames,
+        median_ms: times[times.len() / 2],
+        p90_ms: times[(times.len() * 9) / 10],
+    })
 }
 
 /// Repeat `f` over batches of `batch` steps until `min_time` has passed; steps per second.
@@ -140,5 +195,6 @@ pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
     Ok(BenchReport {
         pipeline_steps_per_s: pipelines,
         stage_steps_per_s: stages,
+        render_1280x720: Vec::new(),
     })
 }

@@ -34,6 +34,9 @@ struct RenderArgs {
     /// Frame size of one rig, WIDTHxHEIGHT in pixels.
     #[arg(long, default_value = "640x360")]
     size: String,
+    /// Multisampling of the frames: 1 (fastest on software adapters) or 4 (anti-aliased).
+    #[arg(long, default_value_t = 4)]
+    msaa: u32,
     /// Camera: azimuth (deg from forward toward right), elevation (deg), distance (m).
     #[arg(long, default_value = "65,18,3.4")]
     camera: String,
@@ -89,11 +92,18 @@ impl RenderArgs {
             distance_m: v[2],
             ..Default::default()
         };
+        if self.msaa != 1 && self.msaa != 4 {
+            return Err(InputError::new(
+                "--msaa",
+                format!("{} is not 1 or 4", self.msaa),
+            ));
+        }
         Ok(washout::render::frames::FrameSettings {
             fps: self.fps,
             width,
             height,
             camera,
+            msaa_samples: self.msaa,
         })
     }
 }
@@ -174,6 +184,9 @@ enum Command {
         /// Seconds spent measuring each item.
         #[arg(long, default_value_t = 1.0)]
         seconds: f64,
+        /// Also time offscreen rendering of 1280×720 frames (needs a graphics adapter).
+        #[arg(long)]
+        render: bool,
     },
 }
 
@@ -340,13 +353,23 @@ fn run(cli: Cli) -> Result<ExitCode> {
             emit(&design(&algorithm, json)?);
             Ok(ExitCode::SUCCESS)
         }
-        Command::Bench { json, seconds } => {
+        Command::Bench {
+            json,
+            seconds,
+            render,
+        } => {
             if !seconds.is_finite() || seconds <= 0.0 {
                 return Err(
                     InputError::new("--seconds", "must be a positive number of seconds").into(),
                 );
             }
-            let report = washout::bench::run(seconds)?;
+            let mut report = washout::bench::run(seconds)?;
+            if render {
+                report.render_1280x720 = vec![
+                    washout::bench::render(200, 1)?,
+                    washout::bench::render(200, 4)?,
+                ];
+            }
             if json {
                 println!(
                     "{}",
@@ -363,6 +386,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 println!("stages, steps/s:");
                 for (k, v) in &report.stage_steps_per_s {
                     println!("  {k:<18} {v:>14.0}");
+                }
+                for r in &report.render_1280x720 {
+                    println!(
+                        "offscreen render + read-back, 1280x720, {}x MSAA on {}: median {:.2} ms, p90 {:.2} ms ({} frames)",
+                        r.msaa_samples, r.adapter, r.median_ms, r.p90_ms, r.frames
+                    );
                 }
             }
             Ok(ExitCode::SUCCESS)

@@ -19,6 +19,8 @@ pub struct FrameSettings {
     pub width: u32,
     pub height: u32,
     pub camera: OrbitCamera,
+    /// 1 or 4.
+    pub msaa_samples: u32,
 }
 
 /// Height of the label bar above each rig in the side-by-side strip (px).
@@ -170,7 +172,8 @@ pub fn write_frames(
         let d = partial.join(&lane.spec.label);
         std::fs::create_dir_all(&d).map_err(|e| io(e, &d))?;
     }
-    let mut offscreen = Offscreen::new(settings.width, settings.height)?;
+    let mut offscreen =
+        Offscreen::with_options(settings.width, settings.height, None, settings.msaa_samples)?;
     let times = frame_times(lanes, settings.fps);
     let mut index = String::from("frame,t_s\n");
     for (k, &t) in times.iter().enumerate() {

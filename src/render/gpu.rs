@@ -10,7 +10,8 @@ use wgpu::util::DeviceExt;
 
 /// Source of the scene shader (validated by naga in the tests).
 pub const SCENE_WGSL: &str = include_str!("../../shaders/scene.wgsl");
-pub const SAMPLE_COUNT: u32 = 4;
+/// Default multisampling of the window view; headless frames choose their own.
+pub const DEFAULT_SAMPLE_COUNT: u32 = 4;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const SHAPES: [Shape; 3] = [Shape::Cylinder, Shape::Cube, Shape::Sphere];
 
@@ -31,7 +32,8 @@ struct GpuMesh {
 
 struct Targets {
     size: (u32, u32),
-    msaa: wgpu::TextureView,
+    /// Multisampled colour, absent when the sample count is 1.
+    msaa: Option<wgpu::TextureView>,
     depth: wgpu::TextureView,
 }
 
@@ -53,7 +55,11 @@ pub const CLEAR: wgpu::Color = wgpu::Color {
 /// GPU resources of the scene for one colour format.
 pub struct SceneRenderer {
     format: wgpu::TextureFormat,
+    sample_count: u32,
     pipeline: wgpu::RenderPipeline,
+    grid_pipeline: wgpu::RenderPipeline,
+    grid: wgpu::Buffer,
+    grid_vertex_count: u32,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     meshes: Vec<GpuMesh>,
@@ -88,7 +94,8 @@ fn instance_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
 }
 
 impl SceneRenderer {
-    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+    /// Pipeline for colour `format` with `sample_count` samples per pixel (1 or 4).
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, sample_count: u32) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene.wgsl"),
             source: wgpu::ShaderSource::Wgsl(SCENE_WGSL.into()),
@@ -151,7 +158,7 @@ impl SceneRenderer {
                 ],
             },
             primitive: wgpu::PrimitiveState {
-                cull_mode: None,
+                cull_mode: Some(wgpu::Face::Back),
                 ..Default::default()
             },
             depth_stencil: Some(wgpu::DepthStencilState {
@@ -162,7 +169,7 @@ impl SceneRenderer {
                 bias: Default::default(),
             }),
             multisample: wgpu::MultisampleState {
-                count: SAMPLE_COUNT,
+                count: sample_count,
                 ..Default::default()
             },
             fragment: Some(wgpu::FragmentState {
@@ -178,15 +185,66 @@ impl SceneRenderer {
             multiview_mask: None,
             cache: None,
         });
+        let grid_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("grid"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_line"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<Vertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &vertex_attributes,
+                })],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::LineList,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState {
+                count: sample_count,
+                ..Default::default()
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_line"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(wgpu::BlendState::REPLACE),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let grid_vertices = mesh::grid_lines(2.0, 0.25, 0.045);
+        let grid = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("grid"),
+            contents: bytemuck::cast_slice(&grid_vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
         let meshes = vec![
-            upload(device, &mesh::cylinder(24)),
+            upload(device, &mesh::cylinder(18)),
             upload(device, &mesh::cube()),
-            upload(device, &mesh::sphere(10, 16)),
+            upload(device, &mesh::sphere(8, 14)),
         ];
         let instance_capacity = 256;
         SceneRenderer {
             format,
+            sample_count,
             pipeline,
+            grid_pipeline,
+            grid,
+            grid_vertex_count: grid_vertices.len() as u32,
             globals,
             bind_group,
             meshes,
@@ -215,7 +273,7 @@ impl SceneRenderer {
                     label: Some(label),
                     size: extent,
                     mip_level_count: 1,
-                    sample_count: SAMPLE_COUNT,
+                    sample_count: self.sample_count,
                     dimension: wgpu::TextureDimension::D2,
                     format,
                     usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
@@ -225,7 +283,7 @@ impl SceneRenderer {
         };
         self.targets = Some(Targets {
             size,
-            msaa: make(self.format, "msaa colour"),
+            msaa: (self.sample_count > 1).then(|| make(self.format, "msaa colour")),
             depth: make(DEPTH_FORMAT, "depth"),
         });
     }
@@ -278,12 +336,16 @@ impl SceneRenderer {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &targets.msaa,
+                view: targets.msaa.as_ref().unwrap_or(target),
                 depth_slice: None,
-                resolve_target: Some(target),
+                resolve_target: targets.msaa.as_ref().map(|_| target),
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(CLEAR),
-                    store: wgpu::StoreOp::Discard,
+                    store: if targets.msaa.is_some() {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
                 },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
@@ -298,8 +360,11 @@ impl SceneRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_pipeline(&self.grid_pipeline);
+        pass.set_vertex_buffer(0, self.grid.slice(..));
+        pass.draw(0..self.grid_vertex_count, 0..1);
+        pass.set_pipeline(&self.pipeline);
         pass.set_vertex_buffer(1, self.instances.slice(..));
         for (k, m) in self.meshes.iter().enumerate() {
             if ranges[k].is_empty() {

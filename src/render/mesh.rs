@@ -85,6 +85,32 @@ pub fn cube() -> Mesh {
     m
 }
 
+/// Ground grid as line-list vertices (the `normal` slot carries the colour): lines every
+/// `spacing_m` over a square of half-width `half_m` on the plane z = `z_m`.
+pub fn grid_lines(half_m: f32, spacing_m: f32, z_m: f32) -> Vec<Vertex> {
+    let mut v = Vec::new();
+    let n = (half_m / spacing_m).round() as i32;
+    for k in -n..=n {
+        let c = k as f32 * spacing_m;
+        let color = if k == 0 {
+            [0.42, 0.44, 0.50]
+        } else {
+            [0.24, 0.25, 0.28]
+        };
+        for (a, b) in [([c, -half_m], [c, half_m]), ([-half_m, c], [half_m, c])] {
+            v.push(Vertex {
+                position: [a[0], a[1], z_m],
+                normal: color,
+            });
+            v.push(Vertex {
+                position: [b[0], b[1], z_m],
+                normal: color,
+            });
+        }
+    }
+    v
+}
+
 /// UV sphere of radius 1.
 pub fn sphere(rings: u32, segments: u32) -> Mesh {
     let mut m = Mesh::default();

@@ -2,7 +2,7 @@
 //! or llvmpipe), a colour texture, and read-back into an RGBA image.
 
 use super::camera::OrbitCamera;
-use super::gpu::{SceneRenderer, Target};
+use super::gpu::{DEFAULT_SAMPLE_COUNT, SceneRenderer, Target};
 use super::scene::Item;
 
 /// Why offscreen rendering is unavailable.
@@ -44,18 +44,25 @@ pub struct Offscreen {
 const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
 impl Offscreen {
-    /// Open a device (honouring `WGPU_BACKEND` and friends) and targets of `width × height`.
+    /// Open a device (honouring `WGPU_BACKEND` and friends) and targets of `width × height`,
+    /// with 4× multisampling.
     pub fn new(width: u32, height: u32) -> Result<Offscreen, RenderError> {
-        Self::with_backends(width, height, None)
+        Self::with_options(width, height, None, DEFAULT_SAMPLE_COUNT)
     }
 
-    /// As [`Offscreen::new`], restricted to `backends` when given (tests pin Vulkan so that
-    /// golden images come from one driver).
-    pub fn with_backends(
+    /// `backends`: restrict the adapter search (tests pin Vulkan so golden images come from
+    /// one driver). `sample_count`: 1 (no anti-aliasing, fastest on software adapters) or 4.
+    pub fn with_options(
         width: u32,
         height: u32,
         backends: Option<wgpu::Backends>,
+        sample_count: u32,
     ) -> Result<Offscreen, RenderError> {
+        if sample_count != 1 && sample_count != 4 {
+            return Err(RenderError::Device(format!(
+                "sample count {sample_count} is not 1 or 4"
+            )));
+        }
         let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         if let Some(b) = backends {
             descriptor.backends = b;
@@ -75,7 +82,7 @@ impl Offscreen {
             ..Default::default()
         }))
         .map_err(|e| RenderError::Device(e.to_string()))?;
-        let renderer = SceneRenderer::new(&device, FORMAT);
+        let renderer = SceneRenderer::new(&device, FORMAT, sample_count);
         let (texture, view, readback, padded_row_bytes) = Self::targets(&device, width, height);
         Ok(Offscreen {
             adapter: AdapterDescription {

@@ -134,30 +134,6 @@ pub fn build(rig: &Rig, state: &RigState) -> Vec<Item> {
         .map(|p| p.xy().norm())
         .fold(0.0, f64::max);
 
-    // Ground grid: thin bars on a plane just under the base plate.
-    let ground_z = 0.045;
-    let half = 2.0f64;
-    let mut k = -half;
-    while k <= half + 1e-9 {
-        let c = if k.abs() < 1e-9 {
-            [0.45, 0.45, 0.5, 1.0]
-        } else {
-            [0.32, 0.33, 0.36, 1.0]
-        };
-        add(
-            Shape::Cube,
-            Matrix4::new_translation(&Vector3::new(k, 0.0, ground_z))
-                * Matrix4::new_nonuniform_scaling(&Vector3::new(0.006, 2.0 * half, 0.002)),
-            c,
-        );
-        add(
-            Shape::Cube,
-            Matrix4::new_translation(&Vector3::new(0.0, k, ground_z))
-                * Matrix4::new_nonuniform_scaling(&Vector3::new(2.0 * half, 0.006, 0.002)),
-            c,
-        );
-        k += 0.25;
-    }
     // Base plate (a flat disc under the base joints) with a forward marker.
     add(
         Shape::Cylinder,

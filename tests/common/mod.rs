@@ -54,7 +54,7 @@ pub fn offscreen(width: u32, height: u32) -> Option<washout::render::Offscreen> 
     let attempt = if pinned {
         Offscreen::new(width, height)
     } else {
-        Offscreen::with_backends(width, height, Some(wgpu::Backends::VULKAN))
+        Offscreen::with_options(width, height, Some(wgpu::Backends::VULKAN), 4)
             .or_else(|_| Offscreen::new(width, height))
     };
     match attempt {

@@ -7,6 +7,7 @@
 //! gives bit-identical output.
 
 pub mod aircraft;
+pub mod app;
 pub mod bench;
 pub mod config;
 pub mod cueing;

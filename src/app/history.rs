@@ -1,0 +1,56 @@
+//! Plot history: per-series sliding windows of `[t, value]` points that stay contiguous, so
+//! plots borrow them without copying. A window holds up to `2N` points; when full, the
+//! oldest `N` are dropped in one move (amortised O(1) per point), keeping at least the last
+//! `N` (the requested span).
+
+/// One series.
+#[derive(Debug, Clone)]
+pub struct Series {
+    points: Vec<[f64; 2]>,
+    span: usize,
+}
+
+impl Series {
+    pub fn new(span: usize) -> Self {
+        Series {
+            points: Vec::with_capacity(2 * span.max(1)),
+            span: span.max(1),
+        }
+    }
+
+    pub fn push(&mut self, t: f64, v: f64) {
+        if self.points.len() >= 2 * self.span {
+            self.points.drain(..self.span);
+        }
+        self.points.push([t, v]);
+    }
+
+    /// The points, oldest first (at least the last `span`, at most `2·span`).
+    pub fn points(&self) -> &[[f64; 2]] {
+        &self.points
+    }
+
+    pub fn clear(&mut self) {
+        self.points.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keeps_the_recent_span_contiguous() {
+        let mut s = Series::new(100);
+        for k in 0..1000 {
+            s.push(k as f64, -(k as f64));
+        }
+        let p = s.points();
+        assert!(p.len() >= 100 && p.len() <= 200);
+        assert_eq!(p.last().unwrap(), &[999.0, -999.0]);
+        assert!(
+            p.windows(2).all(|w| w[1][0] == w[0][0] + 1.0),
+            "contiguous and ordered"
+        );
+    }
+}

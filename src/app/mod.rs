@@ -1,0 +1,6 @@
+//! The interactive pilot session: input mapping, the live simulation, plot histories, and
+//! the eframe window.
+
+pub mod history;
+pub mod input;
+pub mod session;

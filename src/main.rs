@@ -18,8 +18,10 @@ use washout::scenario::{Rates, Scenario, Termination, replay, run_motion, run_sc
     about = "Motion-cueing workbench: aircraft → washout → Stewart platform"
 )]
 struct Cli {
+    /// Without a command, `washout` opens the interactive session (`fly`) when a display is
+    /// available and otherwise explains how to run headless.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 /// Offscreen frames of the rig (`--render`).
@@ -108,6 +110,96 @@ impl RenderArgs {
     }
 }
 
+#[derive(clap::Args, Debug, Clone)]
+struct FlyArgs {
+    #[arg(long, default_value = "c172")]
+    aircraft: String,
+    #[arg(long, default_value = "default")]
+    platform: String,
+    /// Algorithm(s) to run side by side (1–4, comma-separated names or files).
+    #[arg(long)]
+    cueing: Option<String>,
+    /// Joystick and keyboard mapping file (default: the built-in controls/default.toml).
+    #[arg(long)]
+    controls: Option<String>,
+    /// Trimmed start (m/s, m).
+    #[arg(long, default_value_t = 50.0)]
+    airspeed: f64,
+    #[arg(long, default_value_t = 1000.0)]
+    altitude: f64,
+    #[arg(long, default_value_t = 1000.0)]
+    rate: f64,
+    /// Close the window after this many seconds (with --screenshot: after saving it).
+    #[arg(long = "exit-after")]
+    exit_after: Option<f64>,
+    /// Save what the window shows to this PNG before exiting (needs --exit-after).
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
+    /// Ignore stored settings (camera, algorithms) and do not overwrite them.
+    #[arg(long)]
+    fresh: bool,
+    /// Start by playing this scenario (built-in name or file) instead of the pilot's controls.
+    #[arg(long)]
+    scenario: Option<String>,
+}
+
+fn has_display() -> bool {
+    std::env::var_os("DISPLAY").is_some_and(|v| !v.is_empty())
+        || std::env::var_os("WAYLAND_DISPLAY").is_some_and(|v| !v.is_empty())
+}
+
+fn fly(args: FlyArgs) -> Result<ExitCode> {
+    if !has_display() {
+        return Err(InputError::new("fly", "no display (DISPLAY / WAYLAND_DISPLAY not set): run headless with `washout run SCENARIO --render`, or use `xvfb-run -a washout fly`").into());
+    }
+    if let Some(t) = args.exit_after
+        && (!t.is_finite() || t < 0.0)
+    {
+        return Err(InputError::new(
+            "--exit-after",
+            format!("{t} is not a number of seconds ≥ 0"),
+        )
+        .into());
+    }
+    if args.screenshot.is_some() && args.exit_after.is_none() {
+        return Err(InputError::new("--screenshot", "needs --exit-after SECONDS").into());
+    }
+    let rates = Rates::new(args.rate, args.rate)?;
+    let model = AircraftModel::load(&args.aircraft)?;
+    let rig = Rig::load(&args.platform)?;
+    let cueing_given = args.cueing.is_some();
+    let specs = parse_list(args.cueing.as_deref().unwrap_or("classical"))?;
+    if specs.len() > 4 {
+        return Err(InputError::new("--cueing", "at most 4 algorithms side by side").into());
+    }
+    let controls = washout::app::input::ControlsConfig::load(args.controls.as_deref())?;
+    let mut session = washout::app::session::LiveSession::new(
+        model,
+        rig,
+        &specs,
+        args.airspeed,
+        args.altitude,
+        rates.sim_hz,
+    )
+    .map_err(|e| InputError::new("--airspeed", e.to_string()))?;
+    if let Some(name) = &args.scenario {
+        let scenario = Scenario::load(name)?;
+        session
+            .play_scenario(scenario)
+            .map_err(|e| InputError::new(name, e.to_string()))?;
+    }
+    washout::app::window::run(washout::app::window::FlyOptions {
+        session,
+        controls,
+        exit_after_s: args.exit_after,
+        screenshot: args.screenshot,
+        fresh: args.fresh,
+        cueing_given,
+    })
+    .map_err(|e| Error::internal(format!("the window failed: {e}")))?;
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Render frames after a run, with a progress line on stderr.
 fn render_frames(
     out: &std::path::Path,
@@ -155,6 +247,8 @@ enum Command {
         #[command(flatten)]
         render: RenderArgs,
     },
+    /// Fly the aircraft interactively (joystick or keyboard) and watch the platforms live.
+    Fly(FlyArgs),
     /// Replay recorded motion (CSV) through the cueing algorithms and the platform.
     Cue {
         #[arg(long)]
@@ -286,7 +380,24 @@ fn emit(text: &str) {
 }
 
 fn run(cli: Cli) -> Result<ExitCode> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        if has_display() {
+            let Ok(Cli {
+                command: Some(Command::Fly(args)),
+            }) = Cli::try_parse_from(["washout", "fly"])
+            else {
+                return Err(Error::internal("default fly arguments did not parse"));
+            };
+            return fly(args);
+        }
+        return Err(InputError::new(
+            "washout",
+            "no display for the interactive session; headless: `washout run throttle-step --cueing all --render --out out` (see `washout --help`)",
+        )
+        .into());
+    };
+    match command {
+        Command::Fly(args) => fly(args),
         Command::Run {
             scenario,
             cueing,

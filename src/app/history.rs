@@ -1,12 +1,14 @@
-//! Plot history: per-series sliding windows of `[t, value]` points that stay contiguous, so
+//! Plot history: per-series sliding windows of `(t, value)` points that stay contiguous, so
 //! plots borrow them without copying. A window holds up to `2N` points; when full, the
 //! oldest `N` are dropped in one move (amortised O(1) per point), keeping at least the last
 //! `N` (the requested span).
 
+use egui_plot::PlotPoint;
+
 /// One series.
 #[derive(Debug, Clone)]
 pub struct Series {
-    points: Vec<[f64; 2]>,
+    points: Vec<PlotPoint>,
     span: usize,
 }
 
@@ -22,11 +24,11 @@ impl Series {
         if self.points.len() >= 2 * self.span {
             self.points.drain(..self.span);
         }
-        self.points.push([t, v]);
+        self.points.push(PlotPoint::new(t, v));
     }
 
     /// The points, oldest first (at least the last `span`, at most `2·span`).
-    pub fn points(&self) -> &[[f64; 2]] {
+    pub fn points(&self) -> &[PlotPoint] {
         &self.points
     }
 
@@ -47,9 +49,9 @@ mod tests {
         }
         let p = s.points();
         assert!(p.len() >= 100 && p.len() <= 200);
-        assert_eq!(p.last().unwrap(), &[999.0, -999.0]);
+        assert_eq!(p.last().unwrap(), &PlotPoint::new(999.0, -999.0));
         assert!(
-            p.windows(2).all(|w| w[1][0] == w[0][0] + 1.0),
+            p.windows(2).all(|w| w[1].x == w[0].x + 1.0),
             "contiguous and ordered"
         );
     }

@@ -3,4 +3,7 @@
 
 pub mod history;
 pub mod input;
+pub mod joystick;
+pub mod params_ui;
 pub mod session;
+pub mod window;

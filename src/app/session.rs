@@ -16,7 +16,7 @@ use std::collections::VecDeque;
 pub const PLOT_HZ: f64 = 100.0;
 pub const HISTORY_S: f64 = 60.0;
 /// Wall time beyond which the session stops catching up and drops time (s).
-pub const MAX_CATCH_UP_S: f64 = 0.1;
+pub const MAX_CATCH_UP_S: f64 = 0.25;
 
 /// Plot series of one lane (what the platform delivers).
 pub struct LaneHistory {
@@ -339,7 +339,9 @@ impl LiveSession {
         }
         self.last_outputs = outputs;
         self.last_controls = controls;
-        let log = self.step_index % (1.0 / (self.dt_s * PLOT_HZ)).round().max(1.0) as u64 == 0;
+        let log = self
+            .step_index
+            .is_multiple_of((1.0 / (self.dt_s * PLOT_HZ)).round().max(1.0) as u64);
         let record = Some(AircraftRecord { controls, outputs });
         for l in &mut self.lanes {
             l.lane
@@ -403,7 +405,7 @@ mod tests {
         let mut s = session();
         let a = s.advance(2.0, s.trim.controls);
         assert_eq!(a.steps, (MAX_CATCH_UP_S / 0.001).round() as usize);
-        assert!((a.dropped_s - 1.9).abs() < 1e-9);
+        assert!((a.dropped_s - (2.0 - MAX_CATCH_UP_S)).abs() < 1e-9);
         assert!(s.behind_real_time());
     }
 

@@ -153,8 +153,8 @@ mod tests {
                 e1[0] * e2[1] - e1[1] * e2[0],
             ];
             let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-            if len < 1e-9 {
-                continue; // degenerate pole triangles of the sphere
+            if len < 1e-5 {
+                continue; // degenerate pole triangles of the sphere (f32 sin(π) ≠ 0)
             }
             let avg: [f32; 3] = std::array::from_fn(|k| a.normal[k] + b.normal[k] + c.normal[k]);
             let dot = n[0] * avg[0] + n[1] * avg[1] + n[2] * avg[2];

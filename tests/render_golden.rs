@@ -101,3 +101,55 @@ fn throttle_step_frames_change_and_match_golden() {
     assert!(row_at(rows, 14.0).pose.pitch_rad > row_at(rows, 9.9).pose.pitch_rad);
     common::assert_matches_golden("throttle_step_classical_t14", &after);
 }
+
+#[test]
+fn run_render_writes_frames_for_each_algorithm_and_strips() {
+    // Only where an adapter exists (the same rule as the other GPU tests).
+    if common::offscreen(16, 16).is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("washout-frames-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_washout"))
+        .args([
+            "run",
+            "throttle-step",
+            "--cueing",
+            "classical,optimal",
+            "--render",
+            "--fps",
+            "0.5",
+            "--size",
+            "160x90",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let frames = dir.join("frames");
+    for label in ["classical", "optimal"] {
+        let first = image::open(frames.join(label).join("frame_00000.png"))
+            .unwrap()
+            .to_rgba8();
+        assert_eq!(first.dimensions(), (160, 90));
+        assert!(
+            frames.join(label).join("frame_00020.png").exists(),
+            "40 s at 0.5 fps gives 21 frames"
+        );
+    }
+    let strip = image::open(frames.join("side_by_side_00007.png"))
+        .unwrap()
+        .to_rgba8();
+    assert_eq!(
+        strip.dimensions(),
+        (320, 90 + washout::render::frames::LABEL_BAR_PX)
+    );
+    let index = std::fs::read_to_string(frames.join("frames.csv")).unwrap();
+    assert!(index.starts_with("frame,t_s\n0,0\n1,2\n"), "{index}");
+    assert!(!dir.join("frames.partial").exists());
+}

@@ -772,6 +772,10 @@ impl eframe::App for WashoutApp {
         ctx.request_repaint();
     }
 
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
     fn on_exit(&mut self) {
         // Skip the first 3 s (start-up); report the simulation rate over the rest.
         let rates: Vec<f64> = self.rate_samples.iter().skip(3).copied().collect();
@@ -803,6 +807,8 @@ pub fn run(options: FlyOptions) -> Result<(), String> {
             .with_inner_size([1280.0, 720.0])
             .with_title("washout"),
         renderer: eframe::Renderer::Wgpu,
+        // Dithering costs a noise evaluation per pixel; the views are not gradient-heavy.
+        dithering: false,
         wgpu_options: eframe::egui_wgpu::WgpuConfiguration {
             surface: eframe::egui_wgpu::SurfaceConfig {
                 present_mode: wgpu::PresentMode::AutoNoVsync,

@@ -12,6 +12,7 @@ pub mod bench;
 pub mod config;
 pub mod cueing;
 pub mod error;
+pub mod evaluate;
 pub mod frames;
 pub mod platform;
 pub mod render;

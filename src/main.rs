@@ -200,6 +200,162 @@ fn fly(args: FlyArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `washout compare`: run, score, write CSVs, run.json, metrics.csv and report.md.
+fn compare(
+    scenario: Option<String>,
+    input: Option<PathBuf>,
+    cueing: &str,
+    aircraft: &str,
+    platform: &str,
+    out: &std::path::Path,
+    rates: Rates,
+) -> Result<ExitCode> {
+    use washout::evaluate::{self, report};
+    let rig = Rig::load(platform)?;
+    let specs = parse_list(cueing)?;
+    let mut key_times: Vec<f64> = Vec::new();
+    let (result, info_scenario, model_name, title, source) = match (scenario, input) {
+        (Some(name), None) => {
+            let scenario = Scenario::load(&name)?;
+            // Key instants: just before the first event, and 3 s after each event.
+            key_times = scenario
+                .event
+                .iter()
+                .map(|e| e.t_s + 3.0)
+                .filter(|t| *t <= scenario.duration_s)
+                .collect();
+            if let Some(first) = scenario.event.iter().map(|e| e.t_s).reduce(f64::min) {
+                key_times.insert(0, (first - 0.5).max(0.0));
+            }
+            let model = AircraftModel::load(aircraft)?;
+            let result = run_scenario(&scenario, &model, &rig, &specs, rates)?;
+            let json =
+                serde_json::to_value(&scenario).map_err(|e| Error::internal(e.to_string()))?;
+            let source = format!(
+                "scenario `{}` ({}), aircraft {}",
+                scenario.name, scenario.description, model.name
+            );
+            (
+                result,
+                json,
+                Some(model.name),
+                scenario.name.clone(),
+                source,
+            )
+        }
+        (None, Some(path)) => {
+            let name = path.display().to_string();
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| InputError::new(&name, format!("cannot read: {e}")))?;
+            let samples = replay::parse(&name, &text)?;
+            let result = run_motion(
+                &replay::resample(&samples, rates.dt_s()),
+                &rig,
+                &specs,
+                rates,
+            )?;
+            (
+                result,
+                serde_json::json!({"input": name, "samples": samples.len()}),
+                None,
+                name.clone(),
+                format!("recorded motion `{name}`"),
+            )
+        }
+        _ => {
+            return Err(InputError::new(
+                "compare",
+                "give either a SCENARIO or --input FILE.csv (not both)",
+            )
+            .into());
+        }
+    };
+    let info = RunInfo {
+        mode: "compare",
+        scenario: info_scenario,
+        aircraft: model_name.as_deref(),
+        rates,
+        rig: &rig,
+    };
+    let mut files = write_outputs(out, &info, &result)?;
+    let thresholds = evaluate::Thresholds::default();
+    let entries: Vec<report::Entry> = result
+        .lanes
+        .iter()
+        .map(|l| report::Entry {
+            label: l.spec.label.clone(),
+            algorithm: l.spec.algorithm.clone(),
+            parameters: l.cueing.algorithm().parameters(),
+            metrics: evaluate::evaluate(&l.rows, &rig, &thresholds),
+        })
+        .collect();
+    let mut images =
+        washout::evaluate::plots::write_all(out, &result.lanes, &rig).map_err(Error::internal)?;
+    let mut notes = Vec::new();
+    match key_instant_strips(out, &result, &rig, &key_times) {
+        Ok(strips) => images.extend(strips),
+        Err(e) => notes.push(format!("Rig frames at key instants were not rendered: {e}")),
+    }
+    for (name, text) in [
+        ("metrics.csv", report::metrics_csv(&entries)),
+        (
+            "report.md",
+            report::report_md(&title, &source, &rig.name, &entries, &images, &notes),
+        ),
+    ] {
+        let path = out.join(name);
+        std::fs::write(&path, text)
+            .map_err(|e| Error::internal(format!("{}: {e}", path.display())))?;
+        files.push(path);
+    }
+    report_files(&files);
+    Ok(finish(&result.termination))
+}
+
+/// Side-by-side rig frames at key instants (`key_t<seconds>.png`); instants default to four
+/// evenly spaced ones.
+fn key_instant_strips(
+    out: &std::path::Path,
+    result: &washout::scenario::RunResult,
+    rig: &Rig,
+    times: &[f64],
+) -> std::result::Result<Vec<(String, String)>, String> {
+    use washout::render::frames::{rig_state, row_at, side_by_side, write_png};
+    let end = result
+        .lanes
+        .iter()
+        .filter_map(|l| l.rows.last())
+        .map(|r| r.t_s)
+        .fold(f64::INFINITY, f64::min);
+    if !end.is_finite() {
+        return Ok(Vec::new());
+    }
+    let mut times: Vec<f64> = times.to_vec();
+    if times.is_empty() {
+        times = (1..=4).map(|k| end * k as f64 / 5.0).collect();
+    }
+    times.dedup_by(|a, b| (*a - *b).abs() < 0.05);
+    let mut offscreen = washout::render::Offscreen::new(480, 300).map_err(|e| e.to_string())?;
+    let camera = washout::render::OrbitCamera::default();
+    let mut written = Vec::new();
+    for t in times {
+        let mut frames = Vec::new();
+        for lane in &result.lanes {
+            let items = washout::render::scene::build(rig, &rig_state(row_at(&lane.rows, t)));
+            frames.push((
+                lane.spec.label.clone(),
+                offscreen
+                    .render(&items, &camera)
+                    .map_err(|e| e.to_string())?,
+            ));
+        }
+        let file = format!("key_t{:05.1}.png", t);
+        write_png(&out.join(&file), &side_by_side(&frames, t))?;
+        written.push((file, format!("rigs at t = {t:.1} s")));
+    }
+    Ok(written)
+}
+
 /// Render frames after a run, with a progress line on stderr.
 fn render_frames(
     out: &std::path::Path,
@@ -258,6 +414,27 @@ enum Command {
         #[arg(long, default_value = "default")]
         platform: String,
         #[arg(long, default_value = "out")]
+        out: PathBuf,
+        #[arg(long, default_value_t = 1000.0)]
+        rate: f64,
+        #[arg(long = "log-rate", default_value_t = 100.0)]
+        log_rate: f64,
+    },
+    /// Run several algorithms on identical motion and score them by perceived motion and rig use.
+    Compare {
+        /// Built-in scenario or scenario file (or use --input).
+        scenario: Option<String>,
+        /// Recorded motion CSV instead of a scenario (as for `cue`).
+        #[arg(long)]
+        input: Option<PathBuf>,
+        /// Names, files and inline variants (`classical:x.hp_wn=4.0`), comma-separated, or `all`.
+        #[arg(long, default_value = "all")]
+        cueing: String,
+        #[arg(long, default_value = "c172")]
+        aircraft: String,
+        #[arg(long, default_value = "default")]
+        platform: String,
+        #[arg(long, default_value = "compare")]
         out: PathBuf,
         #[arg(long, default_value_t = 1000.0)]
         rate: f64,
@@ -460,6 +637,24 @@ fn run(cli: Cli) -> Result<ExitCode> {
             report_files(&write_outputs(&out, &info, &result)?);
             Ok(ExitCode::SUCCESS)
         }
+        Command::Compare {
+            scenario,
+            input,
+            cueing,
+            aircraft,
+            platform,
+            out,
+            rate,
+            log_rate,
+        } => compare(
+            scenario,
+            input,
+            &cueing,
+            &aircraft,
+            &platform,
+            &out,
+            Rates::new(rate, log_rate)?,
+        ),
         Command::Design { algorithm, json } => {
             emit(&design(&algorithm, json)?);
             Ok(ExitCode::SUCCESS)

@@ -159,7 +159,66 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
     })
 }
 
-/// Parse a comma-separated list of names and files, or `all`.
+/// Short names accepted in inline variants for the unit-carrying field names.
+const ALIASES: &[(&str, &str)] = &[
+    ("hp_wn", "hp_wn_radps"),
+    ("hp_wb", "hp_wb_radps"),
+    ("lp_wn", "lp_wn_radps"),
+    ("tilt_rate_limit", "tilt_rate_limit_radps"),
+];
+
+/// `NAME:key=value[:key=value…]`, e.g. `classical:x.hp_wn=4.0` or `classical:scale=0.7`:
+/// the base algorithm with those parameters changed (keys as in a parameter file's table).
+fn inline_variant(item: &str, base: &str, overrides: &str) -> Result<AlgorithmSpec, InputError> {
+    let table = if base == "optimal" {
+        "optimal"
+    } else {
+        "classical"
+    };
+    let mut body = String::new();
+    for pair in overrides.split(':') {
+        let Some((key, value)) = pair.split_once('=') else {
+            return Err(InputError::new(
+                "--cueing",
+                format!("`{pair}` in `{item}` is not key=value"),
+            ));
+        };
+        let mut key = key.trim().to_string();
+        for (short, long) in ALIASES {
+            if key == *short || key.ends_with(&format!(".{short}")) {
+                key = format!("{}{long}", &key[..key.len() - short.len()]);
+            }
+        }
+        if key.is_empty()
+            || !key
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.')
+        {
+            return Err(InputError::new(
+                "--cueing",
+                format!("`{key}` in `{item}` is not a parameter name"),
+            ));
+        }
+        body += &format!("{key} = {}\n", value.trim());
+    }
+    let label: String = item
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let text = format!("algorithm = \"{base}\"\nlabel = \"{label}\"\n[{table}]\n{body}");
+    from_toml(&Source::new(format!("--cueing {item}"), &text), &label).map_err(|mut e| {
+        e.line = None;
+        e
+    })
+}
+
+/// Parse a comma-separated list of names, files and inline variants, or `all`.
 pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
     let mut out: Vec<AlgorithmSpec> = Vec::new();
     for item in list.split(',').map(str::trim) {
@@ -175,6 +234,12 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
         }
         if let Some(spec) = built_in(item) {
             out.push(spec);
+            continue;
+        }
+        if let Some((base, overrides)) = item.split_once(':')
+            && BUILT_IN_NAMES.contains(&base)
+        {
+            out.push(inline_variant(item, base, overrides)?);
             continue;
         }
         let text = std::fs::read_to_string(item).map_err(|e| {
@@ -233,6 +298,26 @@ mod tests {
             AlgorithmParams::Classical(p) => assert!(p.deadzone.is_some()),
             _ => panic!(),
         }
+    }
+
+    #[test]
+    fn inline_variants() {
+        let specs =
+            parse_list("classical:x.hp_wn=4.0,classical:scale=0.7:y.lp_wn_radps=6").unwrap();
+        assert_eq!(specs.len(), 2);
+        match (&specs[0].params, &specs[1].params) {
+            (AlgorithmParams::Classical(a), AlgorithmParams::Classical(b)) => {
+                assert_eq!(a.x.hp_wn_radps, 4.0);
+                assert_eq!(b.scale, 0.7);
+                assert_eq!(b.y.lp_wn_radps, 6.0);
+            }
+            _ => panic!(),
+        }
+        assert_ne!(specs[0].label, specs[1].label);
+        let err = parse_list("classical:x.bogus=1").unwrap_err();
+        assert!(err.to_string().contains("bogus"), "{err}");
+        assert!(parse_list("classical:scale=nan").is_err());
+        assert!(parse_list("classical:scale").is_err());
     }
 
     #[test]

@@ -1,0 +1,223 @@
+//! Scoring algorithms by what the pilot would perceive and by how they use the rig.
+//!
+//! Per axis, the aircraft's and the platform's specific force (z as the departure from 1 g)
+//! and angular rate go through the same vestibular models ([`perception`]), and the perceived
+//! signals are compared ([`signals`]): RMS and peak of the difference, correlation, false-cue
+//! time (platform above threshold with the opposite sign), missing-cue time (aircraft above
+//! threshold, platform below) and the lag that maximises the cross-correlation. Workspace use
+//! comes from the leg lengths. Pure: rows in, numbers out.
+
+pub mod perception;
+pub mod plots;
+pub mod report;
+pub mod signals;
+
+use crate::cueing::vestibular::{CanalParams, OtolithParams};
+use crate::frames::STANDARD_GRAVITY_MPS2;
+use crate::platform::Rig;
+use crate::scenario::Row;
+use serde::Serialize;
+
+/// Perception thresholds (reference sheet §4.3, Reid & Nahon design values, [R]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Thresholds {
+    /// Specific force x, y, z (m/s²).
+    pub force_mps2: [f64; 3],
+    /// Angular rate roll, pitch, yaw (rad/s).
+    pub rate_radps: [f64; 3],
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Thresholds {
+            force_mps2: [0.17, 0.17, 0.28],
+            rate_radps: [
+                3.0f64.to_radians(),
+                3.6f64.to_radians(),
+                2.6f64.to_radians(),
+            ],
+        }
+    }
+}
+
+/// Perceived-motion comparison of one axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AxisMetrics {
+    pub rms_error: f64,
+    pub peak_error: f64,
+    pub correlation: f64,
+    pub false_cue_s: f64,
+    pub missing_cue_s: f64,
+    pub lag_s: f64,
+}
+
+/// How the rig was used.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WorkspaceMetrics {
+    /// Peak and RMS stroke use per leg, % of the stroke from mid-stroke (100 = at a limit).
+    pub peak_stroke_use_pct: [f64; 6],
+    pub rms_stroke_use_pct: [f64; 6],
+    /// Smallest distance of any leg to a length limit (m).
+    pub min_margin_m: f64,
+    /// Time the limiter acted (s).
+    pub limited_s: f64,
+    pub peak_leg_speed_mps: f64,
+    pub peak_leg_accel_mps2: f64,
+    /// Time from the largest displacement until the platform stays within 1 cm and 0.5° of
+    /// its final pose (s); `None` when it never settles within the run.
+    pub return_to_neutral_s: Option<f64>,
+}
+
+/// Everything measured for one algorithm.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// x, y, z.
+    pub specific_force: [AxisMetrics; 3],
+    /// roll, pitch, yaw.
+    pub rate: [AxisMetrics; 3],
+    pub workspace: WorkspaceMetrics,
+}
+
+impl Metrics {
+    /// Sum of the RMS perceived errors, force in m/s² and rate in deg/s (one number to rank by).
+    pub fn perceived_error_score(&self) -> f64 {
+        self.specific_force.iter().map(|m| m.rms_error).sum::<f64>()
+            + self
+                .rate
+                .iter()
+                .map(|m| m.rms_error.to_degrees())
+                .sum::<f64>()
+    }
+}
+
+fn axis(a: &[f64], p: &[f64], threshold: f64, dt_s: f64) -> AxisMetrics {
+    AxisMetrics {
+        rms_error: signals::rms_error(a, p),
+        peak_error: signals::peak_error(a, p),
+        correlation: signals::correlation(a, p),
+        false_cue_s: signals::false_cue_s(a, p, threshold, dt_s),
+        missing_cue_s: signals::missing_cue_s(a, p, threshold, dt_s),
+        lag_s: signals::lag_s(a, p, dt_s, 2.0),
+    }
+}
+
+/// Time step of the rows (their first interval).
+pub fn row_dt(rows: &[Row]) -> f64 {
+    if rows.len() < 2 {
+        0.01
+    } else {
+        (rows[1].t_s - rows[0].t_s).max(1e-6)
+    }
+}
+
+/// Metrics of one lane's rows (at the log rate).
+pub fn evaluate(rows: &[Row], rig: &Rig, thresholds: &Thresholds) -> Metrics {
+    let dt = row_dt(rows);
+    let oto = OtolithParams::default();
+    let canals = [CanalParams::ROLL, CanalParams::PITCH, CanalParams::YAW];
+    let g_offset = |i: usize| if i == 2 { STANDARD_GRAVITY_MPS2 } else { 0.0 };
+    let force: [AxisMetrics; 3] = std::array::from_fn(|i| {
+        let a: Vec<f64> = rows
+            .iter()
+            .map(|r| r.motion.specific_force_mps2[i] + g_offset(i))
+            .collect();
+        let p: Vec<f64> = rows
+            .iter()
+            .map(|r| r.felt.specific_force_mps2[i] + g_offset(i))
+            .collect();
+        axis(
+            &perception::perceived_force(&a, dt, &oto),
+            &perception::perceived_force(&p, dt, &oto),
+            thresholds.force_mps2[i],
+            dt,
+        )
+    });
+    let rate: [AxisMetrics; 3] = std::array::from_fn(|i| {
+        let a: Vec<f64> = rows.iter().map(|r| r.motion.rates_radps[i]).collect();
+        let p: Vec<f64> = rows.iter().map(|r| r.felt.rates_radps[i]).collect();
+        axis(
+            &perception::perceived_rate(&a, dt, &canals[i]),
+            &perception::perceived_rate(&p, dt, &canals[i]),
+            thresholds.rate_radps[i],
+            dt,
+        )
+    });
+    Metrics {
+        specific_force: force,
+        rate,
+        workspace: workspace(rows, rig, dt),
+    }
+}
+
+fn workspace(rows: &[Row], rig: &Rig, dt: f64) -> WorkspaceMetrics {
+    let stroke_half = 0.5 * (rig.leg_max_m - rig.leg_min_m);
+    let mid = 0.5 * (rig.leg_max_m + rig.leg_min_m);
+    let mut peak = [0.0f64; 6];
+    let mut sum_sq = [0.0f64; 6];
+    let mut min_margin = f64::INFINITY;
+    let (mut peak_v, mut peak_a) = (0.0f64, 0.0f64);
+    for (k, r) in rows.iter().enumerate() {
+        for i in 0..6 {
+            let l = r.legs_m[i];
+            let u = 100.0 * ((l - mid) / stroke_half).abs();
+            peak[i] = peak[i].max(u);
+            sum_sq[i] += u * u;
+            min_margin = min_margin.min((l - rig.leg_min_m).min(rig.leg_max_m - l));
+            if k >= 1 {
+                peak_v = peak_v.max(((l - rows[k - 1].legs_m[i]) / dt).abs());
+            }
+            if k >= 2 {
+                peak_a = peak_a.max(
+                    ((l - 2.0 * rows[k - 1].legs_m[i] + rows[k - 2].legs_m[i]) / (dt * dt)).abs(),
+                );
+            }
+        }
+    }
+    let n = rows.len().max(1) as f64;
+    // Return to neutral: from the largest displacement to the last time outside the band
+    // around the final pose.
+    let final_pose = rows.last().map(|r| r.pose.to_array()).unwrap_or([0.0; 6]);
+    let off = |r: &Row| {
+        let p = r.pose.to_array();
+        let d = ((p[0] - final_pose[0]).powi(2)
+            + (p[1] - final_pose[1]).powi(2)
+            + (p[2] - final_pose[2]).powi(2))
+        .sqrt();
+        let a = (3..6)
+            .map(|i| (p[i] - final_pose[i]).abs())
+            .fold(0.0, f64::max);
+        (d, a)
+    };
+    let peak_index = rows
+        .iter()
+        .enumerate()
+        .max_by(|x, y| r_norm(x.1).total_cmp(&r_norm(y.1)))
+        .map(|(k, _)| k)
+        .unwrap_or(0);
+    let last_outside = rows.iter().rposition(|r| {
+        let (d, a) = off(r);
+        d > 0.01 || a > 0.5f64.to_radians()
+    });
+    let return_to_neutral_s = match last_outside {
+        None => Some(0.0),
+        Some(k) if k + 1 < rows.len() => Some((rows[k + 1].t_s - rows[peak_index].t_s).max(0.0)),
+        Some(_) => None,
+    };
+    WorkspaceMetrics {
+        peak_stroke_use_pct: peak,
+        rms_stroke_use_pct: sum_sq.map(|s| (s / n).sqrt()),
+        min_margin_m: if min_margin.is_finite() {
+            min_margin
+        } else {
+            0.0
+        },
+        limited_s: rows.iter().filter(|r| r.limited).count() as f64 * dt,
+        peak_leg_speed_mps: peak_v,
+        peak_leg_accel_mps2: peak_a,
+        return_to_neutral_s,
+    }
+}
+
+fn r_norm(r: &Row) -> f64 {
+    (r.pose.x_m.powi(2) + r.pose.y_m.powi(2) + r.pose.z_m.powi(2)).sqrt()
+}

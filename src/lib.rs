@@ -18,3 +18,4 @@ pub mod platform;
 pub mod render;
 pub mod scenario;
 pub mod table;
+pub mod tune;

@@ -356,6 +356,98 @@ fn key_instant_strips(
     Ok(written)
 }
 
+#[allow(clippy::too_many_arguments)]
+fn tune_command(
+    cueing: &str,
+    platform: &str,
+    aircraft: &str,
+    scenarios: &str,
+    holdout: &str,
+    out: &std::path::Path,
+    seed: u64,
+    starts: usize,
+    iterations: u64,
+    rate: f64,
+) -> Result<ExitCode> {
+    use washout::tune;
+    let rates = Rates::new(rate, 100.0)?;
+    let rig = Rig::load(platform)?;
+    let model = AircraftModel::load(aircraft)?;
+    let specs = parse_list(cueing)?;
+    let [base] = specs.as_slice() else {
+        return Err(InputError::new("--cueing", "tune one algorithm at a time").into());
+    };
+    if !(1..=16).contains(&starts) || !(1..=10_000).contains(&iterations) {
+        return Err(
+            InputError::new("--starts/--iterations", "starts 1…16, iterations 1…10000").into(),
+        );
+    }
+    let split = |l: &str| {
+        l.split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .map(String::from)
+            .collect::<Vec<_>>()
+    };
+    let (tune_names, holdout_names) = (split(scenarios), split(holdout));
+    if tune_names.is_empty() {
+        return Err(InputError::new("--scenarios", "at least one scenario").into());
+    }
+    eprintln!(
+        "flying {} scenario(s) once…",
+        tune_names.len() + holdout_names.len()
+    );
+    let motions = tune::fly(&tune_names, &model, rates)?;
+    let holdouts = tune::fly(&holdout_names, &model, rates)?;
+    let bar = indicatif::ProgressBar::new(starts as u64 * (iterations + 12));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("tuning {bar:40} {pos} evaluations, {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let progress = |n: usize| bar.set_position(n as u64);
+    let started = std::time::Instant::now();
+    let tuned = tune::tune(
+        base, &motions, &rig, rates, seed, starts, iterations, &progress,
+    )?;
+    bar.finish_and_clear();
+    let label = out
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("preset")
+        .to_string();
+    std::fs::write(out, tune::preset_toml(&tuned.spec, &label)?)
+        .map_err(|e| Error::internal(format!("{}: {e}", out.display())))?;
+    println!(
+        "tuned `{}` in {:.1} s ({} evaluations, seed {seed}); cost {:.4} → {:.4}",
+        base.label,
+        started.elapsed().as_secs_f64(),
+        tuned.evaluations,
+        tuned.cost_before,
+        tuned.cost_after
+    );
+    println!(
+        "| scenario | role | score before | score after | limited before (s) | limited after (s) | min margin after (mm) |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for (set, role) in [(&motions, "tuned on"), (&holdouts, "held out")] {
+        let before = tune::score(base, set, &rig, rates)?;
+        let after = tune::score(&tuned.spec, set, &rig, rates)?;
+        for (b, a) in before.iter().zip(&after) {
+            println!(
+                "| {} | {role} | {:.4} | {:.4} | {:.2} | {:.2} | {:.1} |",
+                b.scenario,
+                b.perceived_error_score,
+                a.perceived_error_score,
+                b.limited_s,
+                a.limited_s,
+                a.min_margin_m * 1e3
+            );
+        }
+    }
+    println!("wrote {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Render frames after a run, with a progress line on stderr.
 fn render_frames(
     out: &std::path::Path,
@@ -440,6 +532,36 @@ enum Command {
         rate: f64,
         #[arg(long = "log-rate", default_value_t = 100.0)]
         log_rate: f64,
+    },
+    /// Tune an algorithm's parameters for a rig: minimise the perceived-motion error over
+    /// scenarios with no limiter action and a stroke margin kept.
+    Tune {
+        /// Base algorithm (classical, classical-3rd, deadzone) or a parameter file.
+        #[arg(long, default_value = "classical")]
+        cueing: String,
+        #[arg(long, default_value = "default")]
+        platform: String,
+        #[arg(long, default_value = "c172")]
+        aircraft: String,
+        /// Scenarios to tune on (comma-separated names or files).
+        #[arg(long, default_value = "throttle-step,roll-turn,descent")]
+        scenarios: String,
+        /// Scenarios only reported, not tuned on.
+        #[arg(long, default_value = "pull-up")]
+        holdout: String,
+        /// Where to write the preset.
+        #[arg(long, default_value = "preset.toml")]
+        out: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Optimiser starts run in parallel (the first at the current parameters).
+        #[arg(long, default_value_t = 2)]
+        starts: usize,
+        /// Nelder–Mead iterations per start.
+        #[arg(long, default_value_t = 120)]
+        iterations: u64,
+        #[arg(long, default_value_t = 1000.0)]
+        rate: f64,
     },
     /// Print the design of an algorithm (`optimal`: LQR problems and solutions).
     Design {
@@ -654,6 +776,21 @@ fn run(cli: Cli) -> Result<ExitCode> {
             &platform,
             &out,
             Rates::new(rate, log_rate)?,
+        ),
+        Command::Tune {
+            cueing,
+            platform,
+            aircraft,
+            scenarios,
+            holdout,
+            out,
+            seed,
+            starts,
+            iterations,
+            rate,
+        } => tune_command(
+            &cueing, &platform, &aircraft, &scenarios, &holdout, &out, seed, starts, iterations,
+            rate,
         ),
         Command::Design { algorithm, json } => {
             emit(&design(&algorithm, json)?);

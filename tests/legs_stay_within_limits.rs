@@ -8,7 +8,7 @@ use washout::platform::Rig;
 #[test]
 fn no_leg_leaves_its_limits_in_any_scenario_or_algorithm() {
     let rig = Rig::load("default").unwrap();
-    for scenario in ["throttle-step", "descent", "roll-turn"] {
+    for scenario in ["throttle-step", "descent", "roll-turn", "pull-up"] {
         let result = run(scenario, "all", 1000.0);
         assert_eq!(
             result.termination,

@@ -25,6 +25,7 @@ pub const BUILT_IN: &[(&str, &str)] = &[
     ),
     ("descent", include_str!("../../scenarios/descent.toml")),
     ("roll-turn", include_str!("../../scenarios/roll-turn.toml")),
+    ("pull-up", include_str!("../../scenarios/pull-up.toml")),
 ];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -1,0 +1,328 @@
+//! `washout tune`: search an algorithm's parameters to minimise the perceived-motion error over
+//! scenarios, subject to the rig's limits (no limiter action, a stroke margin kept).
+//!
+//! The aircraft is flown once per scenario; each candidate replays that motion through the
+//! cueing, limiter and kinematics and is scored with [`crate::evaluate`]. The optimiser is
+//! Nelder–Mead (argmin) on the logarithms of the parameters, clamped to physical ranges,
+//! from several starts run in parallel (rayon): the first at the current parameters, the
+//! others perturbed with a seeded RNG, so a run is reproducible for a given seed.
+//! Cost = Σ perceived-error score + 100·(limited time, s) + 100·(margin shortfall, m)/0.01
+//! + 10·Σ max(0, score − score₀) per scenario (no tuning scenario may get worse than with
+//! the starting parameters) + 0.02·Σ (ln p − ln p₀)², the last a mild pull toward the
+//! starting parameters so that parameters the scenarios do not excite stay where they were.
+
+use crate::aircraft::{Aircraft, AircraftModel, trim};
+use crate::cueing::MotionSample;
+use crate::cueing::classical::ClassicalParams;
+use crate::cueing::params::{AlgorithmParams, AlgorithmSpec};
+use crate::error::{Error, InputError, Result};
+use crate::evaluate::{self, Thresholds};
+use crate::platform::Rig;
+use crate::scenario::{Rates, Scenario, run_motion};
+use argmin::core::{CostFunction, Executor, State};
+use argmin::solver::neldermead::NelderMead;
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Recorded motion of one scenario.
+pub struct Motion {
+    pub name: String,
+    pub samples: Vec<(f64, MotionSample)>,
+}
+
+/// Fly each scenario once (trimmed start, scripted controls) and keep the motion.
+pub fn fly(names: &[String], model: &AircraftModel, rates: Rates) -> Result<Vec<Motion>> {
+    names
+        .iter()
+        .map(|name| {
+            let scenario = Scenario::load(name)?;
+            let t = trim(model, scenario.trim.airspeed_mps, scenario.trim.altitude_m)
+                .map_err(|e| InputError::new(name.as_str(), e))?;
+            let mut aircraft = Aircraft::new(model.clone(), t.state);
+            let dt = rates.dt_s();
+            let steps = (scenario.duration_s * rates.sim_hz).round() as usize;
+            let mut samples = Vec::with_capacity(steps + 1);
+            for k in 0..=steps {
+                let time = k as f64 * dt;
+                let o = aircraft.step(&scenario.controls_at(time, &t.controls), dt);
+                if o.altitude_m <= 0.0 || !o.specific_force_pilot_mps2.iter().all(|v| v.is_finite())
+                {
+                    break;
+                }
+                samples.push((
+                    time,
+                    MotionSample {
+                        specific_force_mps2: o.specific_force_pilot_mps2,
+                        rates_radps: o.rates_body_radps,
+                    },
+                ));
+            }
+            Ok(Motion {
+                name: name.clone(),
+                samples,
+            })
+        })
+        .collect()
+}
+
+/// Score of one parameter set on one scenario.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ScenarioScore {
+    pub scenario: String,
+    pub perceived_error_score: f64,
+    pub limited_s: f64,
+    pub min_margin_m: f64,
+}
+
+/// The required stroke margin (m).
+pub const MARGIN_M: f64 = 0.01;
+
+/// Scores of `spec` on every motion.
+pub fn score(
+    spec: &AlgorithmSpec,
+    motions: &[Motion],
+    rig: &Rig,
+    rates: Rates,
+) -> Result<Vec<ScenarioScore>> {
+    let thresholds = Thresholds::default();
+    motions
+        .iter()
+        .map(|m| {
+            let result = run_motion(&m.samples, rig, std::slice::from_ref(spec), rates)?;
+            let metrics = evaluate::evaluate(&result.lanes[0].rows, rig, &thresholds);
+            Ok(ScenarioScore {
+                scenario: m.name.clone(),
+                perceived_error_score: metrics.perceived_error_score(),
+                limited_s: metrics.workspace.limited_s,
+                min_margin_m: metrics.workspace.min_margin_m,
+            })
+        })
+        .collect()
+}
+
+/// The optimiser's cost of a set of scores.
+pub fn cost(scores: &[ScenarioScore]) -> f64 {
+    scores
+        .iter()
+        .map(|s| {
+            s.perceived_error_score
+                + 100.0 * s.limited_s
+                + 100.0 * (MARGIN_M - s.min_margin_m).max(0.0) / MARGIN_M
+        })
+        .sum()
+}
+
+/// The searched parameters of the classical family: (name, range).
+const RANGES: [(&str, f64, f64); 11] = [
+    ("scale", 0.05, 1.5),
+    ("rotational_scale", 0.05, 1.5),
+    ("x.hp_wn_radps", 0.3, 8.0),
+    ("y.hp_wn_radps", 0.3, 8.0),
+    ("z.hp_wn_radps", 0.3, 8.0),
+    ("x.lp_wn_radps", 0.3, 15.0),
+    ("y.lp_wn_radps", 0.3, 15.0),
+    ("tilt_rate_limit_radps", 0.017, 0.105),
+    ("roll.hp_wn_radps", 0.1, 5.0),
+    ("pitch.hp_wn_radps", 0.1, 5.0),
+    ("yaw.hp_wn_radps", 0.1, 5.0),
+];
+
+fn get(p: &ClassicalParams) -> [f64; 11] {
+    [
+        p.scale,
+        p.rotational_scale,
+        p.x.hp_wn_radps,
+        p.y.hp_wn_radps,
+        p.z.hp_wn_radps,
+        p.x.lp_wn_radps,
+        p.y.lp_wn_radps,
+        p.tilt_rate_limit_radps,
+        p.roll.hp_wn_radps,
+        p.pitch.hp_wn_radps,
+        p.yaw.hp_wn_radps,
+    ]
+}
+
+fn set(p: &mut ClassicalParams, v: &[f64]) {
+    let c: Vec<f64> = v
+        .iter()
+        .zip(RANGES)
+        .map(|(x, (_, lo, hi))| x.exp().clamp(lo, hi))
+        .collect();
+    p.scale = c[0];
+    p.rotational_scale = c[1];
+    p.x.hp_wn_radps = c[2];
+    p.y.hp_wn_radps = c[3];
+    p.z.hp_wn_radps = c[4];
+    p.x.lp_wn_radps = c[5];
+    p.y.lp_wn_radps = c[6];
+    p.tilt_rate_limit_radps = c[7];
+    p.roll.hp_wn_radps = c[8];
+    p.pitch.hp_wn_radps = c[9];
+    p.yaw.hp_wn_radps = c[10];
+}
+
+/// Weight of the pull toward the starting parameters (per ln-unit²).
+const REGULARISATION: f64 = 0.02;
+/// Weight of a tuning scenario's score getting worse than with the starting parameters.
+const REGRESSION_WEIGHT: f64 = 10.0;
+
+struct Problem<'a> {
+    base: &'a AlgorithmSpec,
+    x0: Vec<f64>,
+    scores0: &'a [ScenarioScore],
+    motions: &'a [Motion],
+    rig: &'a Rig,
+    rates: Rates,
+    evaluations: &'a AtomicUsize,
+    progress: &'a (dyn Fn(usize) + Sync),
+}
+
+impl Problem<'_> {
+    fn spec_for(&self, x: &[f64]) -> AlgorithmSpec {
+        let mut spec = self.base.clone();
+        if let AlgorithmParams::Classical(p) = &mut spec.params {
+            set(p, x);
+        }
+        spec
+    }
+}
+
+impl CostFunction for Problem<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Vec<f64>) -> std::result::Result<f64, argmin::core::Error> {
+        let n = self.evaluations.fetch_add(1, Ordering::SeqCst) + 1;
+        (self.progress)(n);
+        let scores = score(&self.spec_for(x), self.motions, self.rig, self.rates)
+            .map_err(|e| argmin::core::Error::msg(e.to_string()))?;
+        let prior: f64 = x.iter().zip(&self.x0).map(|(a, b)| (a - b).powi(2)).sum();
+        let regression: f64 = scores
+            .iter()
+            .zip(self.scores0.iter())
+            .map(|(s, s0)| (s.perceived_error_score - s0.perceived_error_score).max(0.0))
+            .sum();
+        Ok(cost(&scores) + REGRESSION_WEIGHT * regression + REGULARISATION * prior)
+    }
+}
+
+/// Outcome of a tuning run.
+pub struct Tuned {
+    pub spec: AlgorithmSpec,
+    pub cost_before: f64,
+    pub cost_after: f64,
+    pub evaluations: usize,
+}
+
+/// Tune the classical-family `base` on `motions`. `starts` Nelder–Mead runs of at most
+/// `iterations` iterations each, in parallel; `progress` is told the evaluation count.
+pub fn tune(
+    base: &AlgorithmSpec,
+    motions: &[Motion],
+    rig: &Rig,
+    rates: Rates,
+    seed: u64,
+    starts: usize,
+    iterations: u64,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Tuned> {
+    let AlgorithmParams::Classical(p0) = &base.params else {
+        return Err(InputError::new(
+            "--cueing",
+            "tuning is available for the classical family (classical, classical-3rd, deadzone)",
+        )
+        .into());
+    };
+    let x0: Vec<f64> = get(p0).iter().map(|v| v.ln()).collect();
+    let evaluations = AtomicUsize::new(0);
+    let scores0 = score(base, motions, rig, rates)?;
+    let cost_before = cost(&scores0);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let starting_points: Vec<Vec<f64>> = (0..starts.max(1))
+        .map(|k| {
+            if k == 0 {
+                x0.clone()
+            } else {
+                x0.iter().map(|v| v + rng.random_range(-0.4..0.4)).collect()
+            }
+        })
+        .collect();
+    let results: Vec<std::result::Result<(f64, Vec<f64>), String>> = starting_points
+        .par_iter()
+        .map(|start| {
+            let problem = Problem {
+                base,
+                x0: x0.clone(),
+                scores0: &scores0,
+                motions,
+                rig,
+                rates,
+                evaluations: &evaluations,
+                progress,
+            };
+            let mut simplex = vec![start.clone()];
+            for i in 0..start.len() {
+                let mut v = start.clone();
+                v[i] += 0.3;
+                simplex.push(v);
+            }
+            let solver = NelderMead::new(simplex)
+                .with_sd_tolerance(1e-4)
+                .map_err(|e| e.to_string())?;
+            let res = Executor::new(problem, solver)
+                .configure(|s| s.max_iters(iterations))
+                .run()
+                .map_err(|e| e.to_string())?;
+            let best = res
+                .state()
+                .get_best_param()
+                .cloned()
+                .unwrap_or_else(|| start.clone());
+            Ok((res.state().get_best_cost(), best))
+        })
+        .collect();
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    for r in results {
+        let (c, x) = r.map_err(|e| Error::internal(format!("optimiser failed: {e}")))?;
+        if best.as_ref().is_none_or(|b| c < b.0) {
+            best = Some((c, x));
+        }
+    }
+    let (cost_after, x) = best.ok_or_else(|| Error::internal("no optimiser result"))?;
+    let mut spec = base.clone();
+    if let AlgorithmParams::Classical(p) = &mut spec.params {
+        set(p, &x);
+    }
+    if cost_after >= cost_before {
+        spec = base.clone();
+    }
+    Ok(Tuned {
+        spec,
+        cost_before,
+        cost_after: cost_after.min(cost_before),
+        evaluations: evaluations.load(Ordering::SeqCst),
+    })
+}
+
+/// The preset file for `--cueing preset.toml`.
+pub fn preset_toml(spec: &AlgorithmSpec, label: &str) -> Result<String> {
+    #[derive(serde::Serialize)]
+    struct Preset<'a> {
+        algorithm: &'a str,
+        label: &'a str,
+        classical: &'a ClassicalParams,
+    }
+    let AlgorithmParams::Classical(p) = &spec.params else {
+        return Err(Error::internal("only classical-family presets are written"));
+    };
+    let body = toml::to_string(&Preset {
+        algorithm: &spec.algorithm,
+        label,
+        classical: p,
+    })
+    .map_err(|e| Error::internal(e.to_string()))?;
+    Ok(format!(
+        "# Written by `washout tune`; use with --cueing THIS_FILE.\n{body}"
+    ))
+}

@@ -1,0 +1,71 @@
+//! `washout tune --cueing classical` improves the perceived-motion error over the default
+//! parameters on the tuning scenarios and on the held-out one, with zero limiter actions, and
+//! its preset works as `--cueing preset.toml`. Seeded runs are reproducible.
+
+use std::process::Command;
+
+fn tune(out: &std::path::Path) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_washout"))
+        .args([
+            "tune",
+            "--cueing",
+            "classical",
+            "--platform",
+            "platforms/default.toml",
+            "--iterations",
+            "60",
+            "--seed",
+            "7",
+            "--out",
+        ])
+        .arg(out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+#[test]
+fn tuned_preset_beats_defaults_everywhere_without_limiting() {
+    let dir = std::env::temp_dir().join(format!("washout-tune-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let preset = dir.join("preset.toml");
+    let report = tune(&preset);
+    let rows: Vec<Vec<String>> = report
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| scenario"))
+        .map(|l| {
+            l.trim_matches('|')
+                .split('|')
+                .map(|c| c.trim().to_string())
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 4, "{report}");
+    assert!(rows.iter().any(|r| r[1] == "held out"));
+    for r in &rows {
+        let (before, after): (f64, f64) = (r[2].parse().unwrap(), r[3].parse().unwrap());
+        assert!(after < before, "{}: {after} is not below {before}", r[0]);
+        assert_eq!(r[5], "0.00", "{}: limiter acted", r[0]);
+    }
+    // The preset is a parameter file like any other.
+    let o = Command::new(env!("CARGO_BIN_EXE_washout"))
+        .args(["run", "pull-up", "--cueing"])
+        .arg(&preset)
+        .arg("--out")
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("run/preset.csv").exists());
+    // Same seed, same preset.
+    let again = dir.join("again.toml");
+    tune(&again);
+    let strip = |p: &std::path::Path| {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .replace("label = \"again\"", "label = \"preset\"")
+    };
+    assert_eq!(strip(&preset), strip(&again));
+}

@@ -6,10 +6,11 @@
 //! Nelder–Mead (argmin) on the logarithms of the parameters, clamped to physical ranges,
 //! from several starts run in parallel (rayon): the first at the current parameters, the
 //! others perturbed with a seeded RNG, so a run is reproducible for a given seed.
-//! Cost = Σ perceived-error score + 100·(limited time, s) + 100·(margin shortfall, m)/0.01
-//! + 10·Σ max(0, score − score₀) per scenario (no tuning scenario may get worse than with
-//! the starting parameters) + 0.02·Σ (ln p − ln p₀)², the last a mild pull toward the
-//! starting parameters so that parameters the scenarios do not excite stay where they were.
+//!
+//! Cost = Σ perceived-error score + 100·(limited time, s) + 100·(margin shortfall, m)/0.01,
+//! plus 10·Σ max(0, score − score₀) per scenario (no tuning scenario may get worse than with
+//! the starting parameters), plus 0.02·Σ (ln p − ln p₀)², a mild pull toward the starting
+//! parameters so that parameters the scenarios do not excite stay where they were.
 
 use crate::aircraft::{Aircraft, AircraftModel, trim};
 use crate::cueing::MotionSample;

@@ -216,18 +216,29 @@ pub struct Tuned {
     pub evaluations: usize,
 }
 
-/// Tune the classical-family `base` on `motions`. `starts` Nelder–Mead runs of at most
-/// `iterations` iterations each, in parallel; `progress` is told the evaluation count.
+/// How hard to search: `starts` Nelder–Mead runs (in parallel) of at most `iterations`
+/// iterations each; `seed` perturbs the starts after the first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Search {
+    pub seed: u64,
+    pub starts: usize,
+    pub iterations: u64,
+}
+
+/// Tune the classical-family `base` on `motions`; `progress` is told the evaluation count.
 pub fn tune(
     base: &AlgorithmSpec,
     motions: &[Motion],
     rig: &Rig,
     rates: Rates,
-    seed: u64,
-    starts: usize,
-    iterations: u64,
+    search: Search,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Tuned> {
+    let Search {
+        seed,
+        starts,
+        iterations,
+    } = search;
     let AlgorithmParams::Classical(p0) = &base.params else {
         return Err(InputError::new(
             "--cueing",

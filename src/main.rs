@@ -407,7 +407,16 @@ fn tune_command(
     let progress = |n: usize| bar.set_position(n as u64);
     let started = std::time::Instant::now();
     let tuned = tune::tune(
-        base, &motions, &rig, rates, seed, starts, iterations, &progress,
+        base,
+        &motions,
+        &rig,
+        rates,
+        tune::Search {
+            seed,
+            starts,
+            iterations,
+        },
+        &progress,
     )?;
     bar.finish_and_clear();
     let label = out

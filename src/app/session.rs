@@ -72,6 +72,8 @@ pub struct LiveLane {
     pub lane: Lane,
     pub history: LaneHistory,
     pub last: Option<Row>,
+    /// The last 60 s of rows at the plot rate, for live metrics.
+    pub recent: VecDeque<Row>,
     recording: Option<Vec<Row>>,
 }
 
@@ -168,6 +170,7 @@ impl LiveSession {
             lane,
             history: LaneHistory::new(span()),
             last,
+            recent: VecDeque::with_capacity(span()),
             recording: None,
         });
         Ok(())
@@ -255,6 +258,22 @@ impl LiveSession {
         self.lanes
             .iter_mut()
             .filter_map(|l| l.recording.take().map(|r| (l.lane.spec.label.clone(), r)))
+            .collect()
+    }
+
+    /// Perception and workspace metrics of every lane over its recent rows.
+    pub fn live_metrics(&self) -> Vec<(String, crate::evaluate::Metrics)> {
+        let thresholds = crate::evaluate::Thresholds::default();
+        self.lanes
+            .iter()
+            .filter(|l| l.recent.len() > 10)
+            .map(|l| {
+                let rows: Vec<Row> = l.recent.iter().copied().collect();
+                (
+                    l.lane.spec.label.clone(),
+                    crate::evaluate::evaluate(&rows, &self.rig, &thresholds),
+                )
+            })
             .collect()
     }
 
@@ -348,6 +367,10 @@ impl LiveSession {
                 .advance(&self.rig, self.t_s, &sample, record, false, log);
             if let Some(row) = l.lane.rows.pop() {
                 l.history.push(&row);
+                if l.recent.len() >= span() {
+                    l.recent.pop_front();
+                }
+                l.recent.push_back(row);
                 if let Some(rec) = &mut l.recording {
                     rec.push(row);
                 }
@@ -444,6 +467,9 @@ mod tests {
         for _ in 0..60 {
             s.advance(1.0 / 60.0, s.trim.controls);
         }
+        let metrics = s.live_metrics();
+        assert_eq!(metrics.len(), 2);
+        assert!(metrics.iter().all(|(_, m)| m.workspace.limited_s == 0.0));
         let rec = s.stop_recording();
         assert_eq!(rec.len(), 2);
         assert_eq!(rec[0].0, "deadzone");

@@ -97,6 +97,8 @@ struct WashoutApp {
     screenshot_done: Arc<AtomicBool>,
     status: String,
     persist: bool,
+    live_metrics: Vec<(String, crate::evaluate::Metrics)>,
+    metrics_at: Option<Instant>,
 }
 
 impl WashoutApp {
@@ -145,6 +147,8 @@ impl WashoutApp {
             screenshot_done: Arc::new(AtomicBool::new(false)),
             status: String::new(),
             persist: !options.fresh,
+            live_metrics: Vec::new(),
+            metrics_at: None,
         }
     }
 
@@ -309,6 +313,45 @@ impl WashoutApp {
             "elevator {:+.2}  aileron {:+.2}  rudder {:+.2}",
             c.elevator, c.aileron, c.rudder
         ));
+        ui.separator();
+        ui.heading("Metrics (last 60 s)");
+        if self
+            .metrics_at
+            .is_none_or(|t| t.elapsed().as_secs_f64() > 1.0)
+        {
+            self.live_metrics = self.session.live_metrics();
+            self.metrics_at = Some(Instant::now());
+        }
+        egui::Grid::new("metrics")
+            .num_columns(6)
+            .striped(true)
+            .show(ui, |ui| {
+                for h in ["", "score", "f_x rms", "q rms", "false s", "stroke %"] {
+                    ui.label(h);
+                }
+                ui.end_row();
+                for (label, m) in &self.live_metrics {
+                    let false_cues: f64 = m
+                        .specific_force
+                        .iter()
+                        .chain(m.rate.iter())
+                        .map(|a| a.false_cue_s)
+                        .sum();
+                    let peak = m
+                        .workspace
+                        .peak_stroke_use_pct
+                        .iter()
+                        .cloned()
+                        .fold(0.0, f64::max);
+                    ui.label(label);
+                    ui.label(format!("{:.3}", m.perceived_error_score()));
+                    ui.label(format!("{:.3}", m.specific_force[0].rms_error));
+                    ui.label(format!("{:.3}", m.rate[1].rms_error.to_degrees()));
+                    ui.label(format!("{false_cues:.1}"));
+                    ui.label(format!("{peak:.0}"));
+                    ui.end_row();
+                }
+            });
         ui.separator();
         ui.heading("Algorithms");
         let mut remove = None;
@@ -770,6 +813,10 @@ impl eframe::App for WashoutApp {
             self.ui_ms.pop_front();
         }
         ctx.request_repaint();
+    }
+
+    fn persist_egui_memory(&self) -> bool {
+        self.persist
     }
 
     fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {

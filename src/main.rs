@@ -464,16 +464,18 @@ fn render_frames(
     rig: &Rig,
     settings: &washout::render::frames::FrameSettings,
 ) -> Result<()> {
-    let mut last_percent = usize::MAX;
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("rendering frames {bar:40} {pos}/{len} {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
     let dir =
         washout::render::frames::write_frames(out, &result.lanes, rig, settings, |done, total| {
-            let percent = done * 100 / total.max(1);
-            if percent != last_percent && percent % 10 == 0 {
-                eprintln!("rendering frames: {done}/{total}");
-                last_percent = percent;
-            }
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
         })
         .map_err(|e| Error::internal(format!("rendering failed: {e}")))?;
+    bar.finish_and_clear();
     println!("wrote {}", dir.display());
     Ok(())
 }

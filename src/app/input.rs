@@ -10,14 +10,7 @@ use serde::{Deserialize, Serialize};
 
 pub const DEFAULT_CONTROLS: &str = include_str!("../../controls/default.toml");
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ControlName {
-    Throttle,
-    Elevator,
-    Aileron,
-    Rudder,
-}
+pub use crate::scenario::script::ControlName;
 
 /// One joystick axis mapped to a control.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

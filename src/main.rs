@@ -569,7 +569,7 @@ enum Command {
         #[arg(long, default_value_t = 2)]
         starts: usize,
         /// Nelder–Mead iterations per start.
-        #[arg(long, default_value_t = 120)]
+        #[arg(long, default_value_t = 200)]
         iterations: u64,
         #[arg(long, default_value_t = 1000.0)]
         rate: f64,

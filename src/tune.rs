@@ -114,54 +114,66 @@ pub fn cost(scores: &[ScenarioScore]) -> f64 {
         .sum()
 }
 
-/// The searched parameters of the classical family: (name, range).
-const RANGES: [(&str, f64, f64); 11] = [
-    ("scale", 0.05, 1.5),
-    ("rotational_scale", 0.05, 1.5),
-    ("x.hp_wn_radps", 0.3, 8.0),
-    ("y.hp_wn_radps", 0.3, 8.0),
-    ("z.hp_wn_radps", 0.3, 8.0),
-    ("x.lp_wn_radps", 0.3, 15.0),
-    ("y.lp_wn_radps", 0.3, 15.0),
-    ("tilt_rate_limit_radps", 0.017, 0.105),
-    ("roll.hp_wn_radps", 0.1, 5.0),
-    ("pitch.hp_wn_radps", 0.1, 5.0),
-    ("yaw.hp_wn_radps", 0.1, 5.0),
-];
+/// One searched parameter: name, range, and where it lives.
+type Field = (&'static str, f64, f64, fn(&mut ClassicalParams) -> &mut f64);
 
-fn get(p: &ClassicalParams) -> [f64; 11] {
-    [
-        p.scale,
-        p.rotational_scale,
-        p.x.hp_wn_radps,
-        p.y.hp_wn_radps,
-        p.z.hp_wn_radps,
-        p.x.lp_wn_radps,
-        p.y.lp_wn_radps,
-        p.tilt_rate_limit_radps,
-        p.roll.hp_wn_radps,
-        p.pitch.hp_wn_radps,
-        p.yaw.hp_wn_radps,
-    ]
+/// The searched parameters of a classical-family algorithm: scales, high-pass frequencies and
+/// damping, tilt low-pass frequencies, the tilt-rate limit, rotational break frequencies;
+/// the 3rd-order break frequencies and the dead-zone threshold and return acceleration
+/// where the algorithm has them.
+fn fields(p: &ClassicalParams) -> Vec<Field> {
+    let mut f: Vec<Field> = vec![
+        ("scale", 0.05, 1.5, |p| &mut p.scale),
+        ("rotational_scale", 0.05, 1.5, |p| &mut p.rotational_scale),
+        ("x.hp_wn_radps", 0.3, 8.0, |p| &mut p.x.hp_wn_radps),
+        ("y.hp_wn_radps", 0.3, 8.0, |p| &mut p.y.hp_wn_radps),
+        ("z.hp_wn_radps", 0.3, 8.0, |p| &mut p.z.hp_wn_radps),
+        ("x.hp_zeta", 0.4, 2.0, |p| &mut p.x.hp_zeta),
+        ("y.hp_zeta", 0.4, 2.0, |p| &mut p.y.hp_zeta),
+        ("z.hp_zeta", 0.4, 2.0, |p| &mut p.z.hp_zeta),
+        ("x.lp_wn_radps", 0.3, 15.0, |p| &mut p.x.lp_wn_radps),
+        ("y.lp_wn_radps", 0.3, 15.0, |p| &mut p.y.lp_wn_radps),
+        ("tilt_rate_limit_radps", 0.017, 0.105, |p| {
+            &mut p.tilt_rate_limit_radps
+        }),
+        ("roll.hp_wn_radps", 0.1, 5.0, |p| &mut p.roll.hp_wn_radps),
+        ("pitch.hp_wn_radps", 0.1, 5.0, |p| &mut p.pitch.hp_wn_radps),
+        ("yaw.hp_wn_radps", 0.1, 5.0, |p| &mut p.yaw.hp_wn_radps),
+    ];
+    if p.hp_order == Some(3) {
+        f.push(("x.hp_wb_radps", 0.05, 5.0, |p| &mut p.x.hp_wb_radps));
+        f.push(("y.hp_wb_radps", 0.05, 5.0, |p| &mut p.y.hp_wb_radps));
+        f.push(("z.hp_wb_radps", 0.05, 5.0, |p| &mut p.z.hp_wb_radps));
+    }
+    if p.deadzone.is_some() {
+        f.push(("deadzone.threshold_mps2", 0.1, 0.5, |p| {
+            &mut p
+                .deadzone
+                .get_or_insert_with(Default::default)
+                .threshold_mps2
+        }));
+        f.push(("deadzone.return_accel_mps2", 0.05, 0.5, |p| {
+            &mut p
+                .deadzone
+                .get_or_insert_with(Default::default)
+                .return_accel_mps2
+        }));
+    }
+    f
 }
 
-fn set(p: &mut ClassicalParams, v: &[f64]) {
-    let c: Vec<f64> = v
-        .iter()
-        .zip(RANGES)
-        .map(|(x, (_, lo, hi))| x.exp().clamp(lo, hi))
-        .collect();
-    p.scale = c[0];
-    p.rotational_scale = c[1];
-    p.x.hp_wn_radps = c[2];
-    p.y.hp_wn_radps = c[3];
-    p.z.hp_wn_radps = c[4];
-    p.x.lp_wn_radps = c[5];
-    p.y.lp_wn_radps = c[6];
-    p.tilt_rate_limit_radps = c[7];
-    p.roll.hp_wn_radps = c[8];
-    p.pitch.hp_wn_radps = c[9];
-    p.yaw.hp_wn_radps = c[10];
+fn get(p: &ClassicalParams, fields: &[Field]) -> Vec<f64> {
+    let mut copy = *p;
+    fields.iter().map(|(_, _, _, at)| *at(&mut copy)).collect()
+}
+
+fn set(p: &mut ClassicalParams, fields: &[Field], v: &[f64]) {
+    for ((_, lo, hi, at), x) in fields.iter().zip(v) {
+        *at(p) = x.exp().clamp(*lo, *hi);
+    }
+    if let Some(dz) = &mut p.deadzone {
+        dz.return_accel_mps2 = dz.return_accel_mps2.min(dz.threshold_mps2);
+    }
 }
 
 /// Weight of the pull toward the starting parameters (per ln-unit²).
@@ -171,6 +183,7 @@ const REGRESSION_WEIGHT: f64 = 10.0;
 
 struct Problem<'a> {
     base: &'a AlgorithmSpec,
+    fields: Vec<Field>,
     x0: Vec<f64>,
     scores0: &'a [ScenarioScore],
     motions: &'a [Motion],
@@ -184,7 +197,7 @@ impl Problem<'_> {
     fn spec_for(&self, x: &[f64]) -> AlgorithmSpec {
         let mut spec = self.base.clone();
         if let AlgorithmParams::Classical(p) = &mut spec.params {
-            set(p, x);
+            set(p, &self.fields, x);
         }
         spec
     }
@@ -246,7 +259,8 @@ pub fn tune(
         )
         .into());
     };
-    let x0: Vec<f64> = get(p0).iter().map(|v| v.ln()).collect();
+    let searched = fields(p0);
+    let x0: Vec<f64> = get(p0, &searched).iter().map(|v| v.ln()).collect();
     let evaluations = AtomicUsize::new(0);
     let scores0 = score(base, motions, rig, rates)?;
     let cost_before = cost(&scores0);
@@ -265,6 +279,7 @@ pub fn tune(
         .map(|start| {
             let problem = Problem {
                 base,
+                fields: searched.clone(),
                 x0: x0.clone(),
                 scores0: &scores0,
                 motions,
@@ -304,7 +319,7 @@ pub fn tune(
     let (cost_after, x) = best.ok_or_else(|| Error::internal("no optimiser result"))?;
     let mut spec = base.clone();
     if let AlgorithmParams::Classical(p) = &mut spec.params {
-        set(p, &x);
+        set(p, &searched, &x);
     }
     if cost_after >= cost_before {
         spec = base.clone();

@@ -13,7 +13,9 @@ use crate::scenario::{Lane, Row, Scenario};
 use std::collections::VecDeque;
 
 /// Plot resolution (Hz) and history length (s).
-pub const PLOT_HZ: f64 = 100.0;
+pub const PLOT_HZ: f64 = 10.0;
+/// Rate of recorded rows and of the live metrics (Hz), as the `run` CSV's default.
+pub const RECORD_HZ: f64 = 100.0;
 pub const HISTORY_S: f64 = 60.0;
 /// Wall time beyond which the session stops catching up and drops time (s).
 pub const MAX_CATCH_UP_S: f64 = 0.25;
@@ -72,7 +74,7 @@ pub struct LiveLane {
     pub lane: Lane,
     pub history: LaneHistory,
     pub last: Option<Row>,
-    /// The last 60 s of rows at the plot rate, for live metrics.
+    /// The last 60 s of rows at the record rate, for live metrics.
     pub recent: VecDeque<Row>,
     recording: Option<Vec<Row>>,
 }
@@ -109,6 +111,10 @@ pub struct LiveSession {
 
 fn span() -> usize {
     (HISTORY_S * PLOT_HZ) as usize
+}
+
+fn recent_span() -> usize {
+    (HISTORY_S * RECORD_HZ) as usize
 }
 
 impl LiveSession {
@@ -170,7 +176,7 @@ impl LiveSession {
             lane,
             history: LaneHistory::new(span()),
             last,
-            recent: VecDeque::with_capacity(span()),
+            recent: VecDeque::with_capacity(recent_span()),
             recording: None,
         });
         Ok(())
@@ -358,16 +364,18 @@ impl LiveSession {
         }
         self.last_outputs = outputs;
         self.last_controls = controls;
-        let log = self
-            .step_index
-            .is_multiple_of((1.0 / (self.dt_s * PLOT_HZ)).round().max(1.0) as u64);
+        let every = |hz: f64| (1.0 / (self.dt_s * hz)).round().max(1.0) as u64;
+        let log = self.step_index.is_multiple_of(every(RECORD_HZ));
+        let plot = self.step_index.is_multiple_of(every(PLOT_HZ));
         let record = Some(AircraftRecord { controls, outputs });
         for l in &mut self.lanes {
             l.lane
                 .advance(&self.rig, self.t_s, &sample, record, false, log);
             if let Some(row) = l.lane.rows.pop() {
-                l.history.push(&row);
-                if l.recent.len() >= span() {
+                if plot {
+                    l.history.push(&row);
+                }
+                if l.recent.len() >= recent_span() {
                     l.recent.pop_front();
                 }
                 l.recent.push_back(row);
@@ -377,7 +385,7 @@ impl LiveSession {
                 l.last = Some(row);
             }
         }
-        if log {
+        if plot {
             for i in 0..3 {
                 self.aircraft_history.f[i].push(self.t_s, outputs.specific_force_pilot_mps2[i]);
                 self.aircraft_history.w[i].push(self.t_s, outputs.rates_body_radps[i]);

@@ -128,6 +128,17 @@ impl WashoutApp {
                 }
             }
         }
+        // On a software (CPU) adapter, egui's feathered anti-aliasing of shapes doubles the
+        // triangles of every plot line; plain edges keep the window near 30 fps there.
+        // WASHOUT_WINDOW_AA=1 keeps it.
+        let software = cc
+            .wgpu_render_state
+            .as_ref()
+            .is_some_and(|rs| rs.adapter.get_info().device_type == wgpu::DeviceType::Cpu);
+        if software && std::env::var("WASHOUT_WINDOW_AA").as_deref() != Ok("1") {
+            cc.egui_ctx
+                .tessellation_options_mut(|o| o.feathering = false);
+        }
         let mut mapper = InputMapper::new(options.controls, session.trim.controls);
         let joystick = Joystick::new(&mut mapper);
         WashoutApp {
@@ -386,7 +397,7 @@ impl WashoutApp {
                     }
                 });
                 egui::CollapsingHeader::new("parameters")
-                    .default_open(i == 0)
+                    .default_open(false)
                     .show(ui, |ui| {
                         if let Some(spec) = params_ui::edit(ui, &l.lane.spec) {
                             switch = Some((i, spec));
@@ -458,6 +469,7 @@ impl WashoutApp {
                 .height(height)
                 .width(width)
                 .show_crosshair(false)
+                .show_background(false)
                 .allow_scroll(false)
                 .legend(Legend::default())
                 .y_axis_label(y_label.to_string())
@@ -606,7 +618,7 @@ impl WashoutApp {
                 renderer: SceneRenderer::new(
                     &render_state.device,
                     VIEW_FORMAT,
-                    window_sample_count(),
+                    window_sample_count(&render_state.adapter),
                 ),
                 texture: None,
             });
@@ -760,8 +772,14 @@ impl eframe::App for WashoutApp {
         let controls = self.mapper.update(&keys, wall_dt.min(MAX_CATCH_UP_S));
         self.session.advance(wall_dt, controls);
 
-        egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
+        // Panels draw no background of their own: the window's clear colour is the panel
+        // colour. On a software rasterizer each full-window fill costs about 12 ms a frame.
+        let bare = |margin: f32| egui::Frame::NONE.inner_margin(margin);
+        egui::Panel::top("top")
+            .frame(bare(4.0))
+            .show(ui, |ui| self.top_bar(ui));
         egui::Panel::left("side")
+            .frame(bare(6.0))
             .default_size(300.0)
             .resizable(true)
             .show(ui, |ui| {
@@ -769,11 +787,14 @@ impl eframe::App for WashoutApp {
             });
         let plot_height = (ui.available_height() * 0.42).max(140.0);
         egui::Panel::bottom("plots")
+            .frame(bare(4.0))
             .default_size(plot_height)
             .min_size(plot_height)
             .resizable(true)
             .show(ui, |ui| self.plots(ui));
-        egui::CentralPanel::default().show(ui, |ui| self.rig_views(ui, frame));
+        egui::CentralPanel::default()
+            .frame(bare(4.0))
+            .show(ui, |ui| self.rig_views(ui, frame));
 
         // Scripted exit with a screenshot (documentation and the smoke test).
         if let Some(after) = self.exit_after_s
@@ -873,10 +894,13 @@ pub fn run(options: FlyOptions) -> Result<(), String> {
     .map_err(|e| e.to_string())
 }
 
-/// Multisampling of the rig views: `WASHOUT_WINDOW_MSAA=1` turns it off (software adapters).
-fn window_sample_count() -> u32 {
+/// Multisampling of the rig views: 4× on a GPU, 1× on a software (CPU) adapter, where 4×
+/// costs more than the whole rest of the frame; `WASHOUT_WINDOW_MSAA=1|4` overrides.
+fn window_sample_count(adapter: &wgpu::Adapter) -> u32 {
     match std::env::var("WASHOUT_WINDOW_MSAA").as_deref() {
         Ok("1") => 1,
+        Ok("4") => DEFAULT_SAMPLE_COUNT,
+        _ if adapter.get_info().device_type == wgpu::DeviceType::Cpu => 1,
         _ => DEFAULT_SAMPLE_COUNT,
     }
 }

@@ -120,9 +120,7 @@ impl WashoutApp {
         } else if let Ok(specs) = crate::cueing::parse_list(&settings.algorithms.join(",")) {
             // Stored built-in algorithms; stored files that no longer exist are skipped.
             if !specs.is_empty() && specs.len() <= 4 {
-                while !session.lanes.is_empty() {
-                    session.lanes.pop();
-                }
+                session.lanes.clear();
                 for s in specs {
                     let _ = session.add_lane(s);
                 }
@@ -224,7 +222,7 @@ impl WashoutApp {
             });
             if s.is_recording() {
                 if ui.button("Stop recording").clicked() {
-                    self.status = save_recording(s.stop_recording(), &s.rig);
+                    self.status = save_recording(s.stop_recording());
                 }
             } else if ui.button("Record").clicked() {
                 s.start_recording();
@@ -729,10 +727,7 @@ fn median(v: &VecDeque<f64>) -> f64 {
 }
 
 /// Write recorded lanes as `recordings/<unix time>/<label>.csv` (the `run` CSV format).
-fn save_recording(
-    lanes: Vec<(String, Vec<crate::scenario::Row>)>,
-    _rig: &crate::platform::Rig,
-) -> String {
+fn save_recording(lanes: Vec<(String, Vec<crate::scenario::Row>)>) -> String {
     let stamp = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs())

@@ -511,17 +511,7 @@ impl WashoutApp {
             }
             PlotPage::Channels => {
                 plot("hp_accel", "high-passed accel (m/s²)").show(ui, |p| {
-                    for (i, l) in s.lanes.iter().enumerate() {
-                        for (k, n) in ["x", "y", "z"].iter().enumerate() {
-                            p.line(
-                                Line::new(
-                                    format!("{} {n}", l.lane.spec.label),
-                                    PlotPoints::Borrowed(l.history.hp_accel[k].points()),
-                                )
-                                .color(LANE_COLORS[i % 4].gamma_multiply(1.0 - 0.25 * k as f32)),
-                            );
-                        }
-                    }
+                    lane_axis_lines(p, s, &["x", "y", "z"], |h| &h.hp_accel);
                 });
                 plot("tilt", "tilt (rad), tilt rate (rad/s)").show(ui, |p| {
                     let limit = 3f64.to_radians();
@@ -548,17 +538,7 @@ impl WashoutApp {
                     }
                 });
                 plot("hp_rate", "high-passed rates (rad/s)").show(ui, |p| {
-                    for (i, l) in s.lanes.iter().enumerate() {
-                        for (k, n) in ["roll", "pitch", "yaw"].iter().enumerate() {
-                            p.line(
-                                Line::new(
-                                    format!("{} {n}", l.lane.spec.label),
-                                    PlotPoints::Borrowed(l.history.hp_rate[k].points()),
-                                )
-                                .color(LANE_COLORS[i % 4].gamma_multiply(1.0 - 0.25 * k as f32)),
-                            );
-                        }
-                    }
+                    lane_axis_lines(p, s, &["roll", "pitch", "yaw"], |h| &h.hp_rate);
                 });
             }
             PlotPage::Legs => {
@@ -714,6 +694,26 @@ impl WashoutApp {
             }
         });
         self.settings.camera = camera;
+    }
+}
+
+/// One line per lane and axis of a three-axis channel, shaded per axis.
+fn lane_axis_lines<'a>(
+    p: &mut egui_plot::PlotUi<'a>,
+    session: &'a LiveSession,
+    axes: &[&str; 3],
+    series: impl Fn(&'a super::session::LaneHistory) -> &'a [super::history::Series; 3],
+) {
+    for (i, l) in session.lanes.iter().enumerate() {
+        for (k, n) in axes.iter().enumerate() {
+            p.line(
+                Line::new(
+                    format!("{} {n}", l.lane.spec.label),
+                    PlotPoints::Borrowed(series(&l.history)[k].points()),
+                )
+                .color(LANE_COLORS[i % 4].gamma_multiply(1.0 - 0.25 * k as f32)),
+            );
+        }
     }
 }
 

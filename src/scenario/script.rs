@@ -64,6 +64,7 @@ pub struct Scenario {
     pub duration_s: f64,
     pub trim: TrimFile,
     #[serde(default)]
+    /// Control events, in time order once loaded.
     pub event: Vec<Event>,
 }
 
@@ -93,7 +94,7 @@ impl Scenario {
     }
 
     pub fn from_toml(source: &Source) -> Result<Self, InputError> {
-        let s: Scenario = source.parse()?;
+        let mut s: Scenario = source.parse()?;
         let c = source.checker();
         c.range("duration_s", s.duration_s, 1e-3, 24.0 * 3600.0)?;
         c.range("trim.airspeed_mps", s.trim.airspeed_mps, 1.0, 300.0)?;
@@ -144,11 +145,14 @@ impl Scenario {
                 }
             }
         }
+        // Events in time order (stable, so same-time events keep their file order); the
+        // hot path `controls_at` relies on it.
+        s.event.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
         Ok(s)
     }
 
     /// Control settings at time `t_s` from a trimmed start; each control follows its events
-    /// in time order, ramping linearly from wherever it was when the event began. Results
+    /// in time order (sorted when the file is loaded), ramping linearly from wherever it was when the event began. Results
     /// are clamped to the valid ranges.
     pub fn controls_at(&self, t_s: f64, trim: &Controls) -> Controls {
         let mut c = *trim;
@@ -158,10 +162,8 @@ impl Scenario {
             ControlName::Aileron,
             ControlName::Rudder,
         ] {
-            let mut events: Vec<&Event> = self.event.iter().filter(|e| e.control == name).collect();
-            events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
             let mut value = get(trim, name);
-            for e in events {
+            for e in self.event.iter().filter(|e| e.control == name) {
                 if e.t_s > t_s {
                     break;
                 }

@@ -5,7 +5,8 @@ use std::hint::black_box;
 use washout::aircraft::{Aircraft, AircraftModel, trim};
 use washout::cueing::{MotionSample, parse_list};
 use washout::frames::Pose;
-use washout::platform::{FeltMotionTracker, Rig, WorkspaceLimiter, kinematics};
+use washout::pipeline::{AircraftSource, Flight};
+use washout::platform::{Rig, WorkspaceLimiter, kinematics};
 
 fn stages(c: &mut Criterion) {
     let dt = 0.001;
@@ -43,26 +44,11 @@ fn stages(c: &mut Criterion) {
         b.iter(|| black_box(limiter.apply(&rig, black_box(&pose))))
     });
     for label in ["classical", "optimal"] {
-        let spec = parse_list(label).unwrap().remove(0);
-        let mut aircraft = Aircraft::new(model.clone(), t0.state);
-        let mut algo = spec.build(dt).unwrap();
-        let o = aircraft.outputs(&t0.controls);
-        algo.reset(&MotionSample {
-            specific_force_mps2: o.specific_force_pilot_mps2,
-            rates_radps: o.rates_body_radps,
-        });
-        let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, dt);
-        let mut felt = FeltMotionTracker::new(&rig, &Pose::NEUTRAL, dt);
+        let specs = parse_list(label).unwrap();
+        let source = AircraftSource::trimmed(&model, 50.0, 1000.0, dt).unwrap();
+        let mut flight = Flight::new(source, rig.clone(), &specs, dt).unwrap();
         c.bench_function(&format!("pipeline step {label}"), |b| {
-            b.iter(|| {
-                let o = aircraft.step(&t0.controls, dt);
-                let cue = algo.step(&MotionSample {
-                    specific_force_mps2: o.specific_force_pilot_mps2,
-                    rates_radps: o.rates_body_radps,
-                });
-                let lim = limiter.apply(&rig, &cue.pose);
-                black_box(felt.step(&rig, &lim.pose))
-            })
+            b.iter(|| black_box(flight.step().is_ok()))
         });
     }
 }

@@ -5,7 +5,8 @@ use crate::aircraft::{Aircraft, AircraftModel, trim};
 use crate::cueing::{MotionSample, parse_list};
 use crate::error::{Error, Result};
 use crate::frames::Pose;
-use crate::platform::{FeltMotionTracker, Rig, WorkspaceLimiter, kinematics};
+use crate::pipeline::{AircraftSource, Flight};
+use crate::platform::{Rig, WorkspaceLimiter, kinematics};
 use nalgebra::Vector3;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -31,6 +32,7 @@ pub struct RenderTiming {
     pub p90_ms: f64,
 }
 
+#[cfg(feature = "gui")]
 /// Time `frames` offscreen renders of the default rig at 1280×720, moving the pose each frame.
 pub fn render(frames: usize, sample_count: u32) -> Result<RenderTiming> {
     use crate::render::{Offscreen, OrbitCamera, RigState, scene};
@@ -106,7 +108,7 @@ pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
     let min_time = Duration::from_secs_f64(seconds_per_item);
     let model = AircraftModel::load("c172")?;
     let rig = Rig::load("default")?;
-    let trimmed = trim(&model, 50.0, 1000.0).map_err(Error::internal)?;
+    let trimmed = trim(&model, 50.0, 1000.0).map_err(|e| Error::internal(e.to_string()))?;
     let specs = parse_list("all")?;
     let mut stages = std::collections::BTreeMap::new();
     let mut pipelines = std::collections::BTreeMap::new();
@@ -122,7 +124,7 @@ pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
         }),
     );
     for spec in &specs {
-        let mut algo = spec.build(dt).map_err(Error::internal)?;
+        let mut algo = spec.build(dt).map_err(|e| Error::internal(e.to_string()))?;
         algo.reset(&synthetic_motion(0));
         let mut k = 0;
         stages.insert(
@@ -162,32 +164,18 @@ pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
     );
 
     for spec in &specs {
-        let mut aircraft = Aircraft::new(model.clone(), trimmed.state);
-        let mut algo = spec.build(dt).map_err(Error::internal)?;
-        let out0 = aircraft.outputs(&trimmed.controls);
-        algo.reset(&MotionSample {
-            specific_force_mps2: out0.specific_force_pilot_mps2,
-            rates_radps: out0.rates_body_radps,
-        });
-        let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, dt);
-        let mut felt = FeltMotionTracker::new(&rig, &Pose::NEUTRAL, dt);
-        let mut k = 0usize;
+        let source = AircraftSource::trimmed(&model, 50.0, 1000.0, dt)
+            .map_err(|e| Error::internal(e.to_string()))?;
+        let mut flight = Flight::new(source, rig.clone(), std::slice::from_ref(spec), dt)?;
         pipelines.insert(
             spec.label.clone(),
             measure(10_000, min_time, |n| {
                 for _ in 0..n {
-                    k += 1;
-                    let mut c = trimmed.controls;
                     // A slow throttle wave keeps the flight moving.
-                    c.throttle = (trimmed.controls.throttle + 0.3 * ((k as f64) * 1e-4).sin())
-                        .clamp(0.0, 1.0);
-                    let o = aircraft.step(&c, dt);
-                    let cue = algo.step(&MotionSample {
-                        specific_force_mps2: o.specific_force_pilot_mps2,
-                        rates_radps: o.rates_body_radps,
-                    });
-                    let lim = limiter.apply(&rig, &cue.pose);
-                    black_box(felt.step(&rig, &lim.pose));
+                    let k = flight.steps() as f64;
+                    flight.source_mut().pilot.throttle =
+                        (trimmed.controls.throttle + 0.3 * (k * 1e-4).sin()).clamp(0.0, 1.0);
+                    let _ = black_box(flight.step());
                 }
             }),
         );

@@ -12,56 +12,62 @@
 //! the starting parameters), plus 0.02·Σ (ln p − ln p₀)², a mild pull toward the starting
 //! parameters so that parameters the scenarios do not excite stay where they were.
 
-use crate::aircraft::{Aircraft, AircraftModel, trim};
+use crate::aircraft::AircraftModel;
 use crate::cueing::MotionSample;
 use crate::cueing::classical::ClassicalParams;
 use crate::cueing::params::{AlgorithmParams, AlgorithmSpec};
 use crate::error::{Error, InputError, Result};
 use crate::evaluate::{self, Thresholds};
+use crate::pipeline::{AircraftSource, Flight, Rates, RecordedSource, fly};
 use crate::platform::Rig;
-use crate::scenario::{Rates, Scenario, run_motion};
+use crate::scenario::Scenario;
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Recorded motion of one scenario.
+/// Recorded motion of one scenario, at the simulation step.
 pub struct Motion {
+    /// The scenario's name or file.
     pub name: String,
-    pub samples: Vec<(f64, MotionSample)>,
+    /// `(t_s, motion)` at every step.
+    pub samples: Arc<[(f64, MotionSample)]>,
 }
 
-/// Fly each scenario once (trimmed start, scripted controls) and keep the motion.
-pub fn fly(names: &[String], model: &AircraftModel, rates: Rates) -> Result<Vec<Motion>> {
+/// Fly each scenario once (trimmed start, scripted controls; no lanes) and keep the motion.
+/// A flight that ends before its scenario does (ground, divergence) is bad input naming the
+/// scenario: tuning on a truncated flight would score the wrong thing.
+pub fn capture(
+    names: &[String],
+    model: &AircraftModel,
+    rig: &Rig,
+    rates: Rates,
+) -> Result<Vec<Motion>> {
     names
         .iter()
         .map(|name| {
             let scenario = Scenario::load(name)?;
-            let t = trim(model, scenario.trim.airspeed_mps, scenario.trim.altitude_m)
-                .map_err(|e| InputError::new(name.as_str(), e))?;
-            let mut aircraft = Aircraft::new(model.clone(), t.state);
-            let dt = rates.dt_s();
-            let steps = (scenario.duration_s * rates.sim_hz).round() as usize;
-            let mut samples = Vec::with_capacity(steps + 1);
-            for k in 0..=steps {
-                let time = k as f64 * dt;
-                let o = aircraft.step(&scenario.controls_at(time, &t.controls), dt);
-                if o.altitude_m <= 0.0 || !o.specific_force_pilot_mps2.iter().all(|v| v.is_finite())
-                {
-                    break;
+            let source = AircraftSource::scripted(model, &scenario, rates.dt_s())?;
+            let mut flight = Flight::new(source, rig.clone(), &[], rates.dt_s())?;
+            let mut samples = Vec::new();
+            let end = loop {
+                match flight.step() {
+                    Ok(step) => samples.push((step.t_s, step.sample.motion)),
+                    Err(end) => break end,
                 }
-                samples.push((
-                    time,
-                    MotionSample {
-                        specific_force_mps2: o.specific_force_pilot_mps2,
-                        rates_radps: o.rates_body_radps,
-                    },
-                ));
+            };
+            if !end.is_complete() {
+                return Err(InputError::new(
+                    name.as_str(),
+                    format!("cannot tune on this scenario: {end}"),
+                )
+                .into());
             }
             Ok(Motion {
                 name: name.clone(),
-                samples,
+                samples: samples.into(),
             })
         })
         .collect()
@@ -90,7 +96,8 @@ pub fn score(
     motions
         .iter()
         .map(|m| {
-            let result = run_motion(&m.samples, rig, std::slice::from_ref(spec), rates)?;
+            let source = RecordedSource::new(m.name.as_str(), Arc::clone(&m.samples));
+            let result = fly(source, rig, std::slice::from_ref(spec), rates)?;
             let metrics = evaluate::evaluate(&result.lanes[0].rows, rig, &thresholds);
             Ok(ScenarioScore {
                 scenario: m.name.clone(),
@@ -238,6 +245,21 @@ pub struct Search {
     pub iterations: u64,
 }
 
+/// Tuning is available for the classical family (classical, classical-3rd, deadzone).
+pub fn check_tunable(base: &AlgorithmSpec) -> std::result::Result<(), InputError> {
+    classical_params(base).map(|_| ())
+}
+
+fn classical_params(base: &AlgorithmSpec) -> std::result::Result<&ClassicalParams, InputError> {
+    match &base.params {
+        AlgorithmParams::Classical(p) => Ok(p),
+        AlgorithmParams::Optimal(_) => Err(InputError::new(
+            "--cueing",
+            "tuning is available for the classical family (classical, classical-3rd, deadzone)",
+        )),
+    }
+}
+
 /// Tune the classical-family `base` on `motions`; `progress` is told the evaluation count.
 pub fn tune(
     base: &AlgorithmSpec,
@@ -252,13 +274,7 @@ pub fn tune(
         starts,
         iterations,
     } = search;
-    let AlgorithmParams::Classical(p0) = &base.params else {
-        return Err(InputError::new(
-            "--cueing",
-            "tuning is available for the classical family (classical, classical-3rd, deadzone)",
-        )
-        .into());
-    };
+    let p0 = classical_params(base)?;
     let searched = fields(p0);
     let x0: Vec<f64> = get(p0, &searched).iter().map(|v| v.ln()).collect();
     let evaluations = AtomicUsize::new(0);
@@ -344,7 +360,7 @@ pub fn preset_toml(spec: &AlgorithmSpec, label: &str) -> Result<String> {
         return Err(Error::internal("only classical-family presets are written"));
     };
     let body = toml::to_string(&Preset {
-        algorithm: &spec.algorithm,
+        algorithm: spec.algorithm.name(),
         label,
         classical: p,
     })

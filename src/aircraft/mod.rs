@@ -10,4 +10,4 @@ pub mod trim;
 
 pub use dynamics::{Aircraft, AircraftOutputs, AircraftState, Controls};
 pub use model::AircraftModel;
-pub use trim::{Trim, trim};
+pub use trim::{Trim, TrimError, trim};

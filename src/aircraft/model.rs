@@ -128,6 +128,8 @@ pub struct PropellerFile {
 #[derive(Debug, Clone)]
 pub struct AircraftModel {
     pub name: String,
+    /// Where the model came from (a file path or `built-in aircraft NAME`), for messages.
+    source_name: String,
     pub file: AircraftFile,
     pub mass_kg: f64,
     pub inertia_kgm2: Matrix3<f64>,
@@ -141,6 +143,11 @@ pub struct AircraftModel {
 }
 
 impl AircraftModel {
+    /// Where the model came from: a file path or `built-in aircraft NAME`.
+    pub fn source_name(&self) -> &str {
+        &self.source_name
+    }
+
     /// Load a built-in aircraft by name, or a file by path.
     pub fn load(name_or_path: &str) -> Result<Self, InputError> {
         let (name, text) = crate::config::read_named(BUILT_IN, name_or_path, "aircraft")?;
@@ -252,6 +259,7 @@ impl AircraftModel {
             .ok_or_else(|| c.error("mass.ixx_kgm2", "inertia matrix is singular"))?;
         Ok(AircraftModel {
             name: file.name.clone(),
+            source_name: source.name.clone(),
             mass_kg: m.mass_kg,
             inertia_kgm2: inertia,
             inertia_inv,

@@ -60,8 +60,55 @@ fn residual(
     Vector4::new(r[0], r[1], r[2], r[3] * 0.1)
 }
 
+/// Why no steady level flight exists at the requested airspeed and altitude.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrimError {
+    /// Newton's method met a singular Jacobian.
+    #[error("trim Jacobian is singular")]
+    SingularJacobian,
+    /// Newton's iterate became non-finite.
+    #[error("trim diverged")]
+    Diverged,
+    /// No convergence within the iteration limit.
+    #[error("no steady level flight found at {airspeed_mps} m/s and {altitude_m} m")]
+    NoSolution {
+        /// Requested airspeed (m/s).
+        airspeed_mps: f64,
+        /// Requested altitude (m).
+        altitude_m: f64,
+    },
+    /// The engine cannot hold (or must fall below idle for) this speed.
+    #[error(
+        "level flight at {airspeed_mps} m/s and {altitude_m} m needs throttle {throttle:.3} (outside 0…1)"
+    )]
+    Throttle {
+        /// Requested airspeed (m/s).
+        airspeed_mps: f64,
+        /// Requested altitude (m).
+        altitude_m: f64,
+        /// The throttle level flight would need.
+        throttle: f64,
+    },
+    /// The elevator cannot trim this speed.
+    #[error("level flight at {airspeed_mps} m/s needs elevator {elevator:.3} (outside −1…1)")]
+    Elevator {
+        /// Requested airspeed (m/s).
+        airspeed_mps: f64,
+        /// The elevator level flight would need.
+        elevator: f64,
+    },
+    /// Below the stall speed.
+    #[error("{airspeed_mps} m/s is below the stall speed at {altitude_m} m")]
+    BelowStall {
+        /// Requested airspeed (m/s).
+        airspeed_mps: f64,
+        /// Requested altitude (m).
+        altitude_m: f64,
+    },
+}
+
 /// Trim `model` at `airspeed_mps` and `altitude_m`; errors say why no trim exists.
-pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Trim, String> {
+pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Trim, TrimError> {
     let rated_rps = model.file.engine.rated_rpm / 60.0;
     let mut x = Vector4::new(0.05, 0.0, 0.5, 0.8 * rated_rps);
     let mut converged = false;
@@ -85,7 +132,7 @@ pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result
             jac.set_column(j, &col);
         }
         let Some(dx) = jac.lu().solve(&(-r)) else {
-            return Err("trim Jacobian is singular".into());
+            return Err(TrimError::SingularJacobian);
         };
         // Damped step: never move α by more than 0.05 rad or a control by more than 0.2.
         let limits = [0.05, 0.2, 0.2, 5.0];
@@ -94,29 +141,34 @@ pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result
             .fold(1.0, f64::min);
         x += dx * scale;
         if !x.iter().all(|v| v.is_finite()) {
-            return Err("trim diverged".into());
+            return Err(TrimError::Diverged);
         }
     }
     if !converged {
-        return Err(format!(
-            "no steady level flight found at {airspeed_mps} m/s and {altitude_m} m"
-        ));
+        return Err(TrimError::NoSolution {
+            airspeed_mps,
+            altitude_m,
+        });
     }
     let (alpha, elevator, throttle, prop) = (x[0], x[1], x[2], x[3]);
     if !(0.0..=1.0).contains(&throttle) {
-        return Err(format!(
-            "level flight at {airspeed_mps} m/s and {altitude_m} m needs throttle {throttle:.3} (outside 0…1)"
-        ));
+        return Err(TrimError::Throttle {
+            airspeed_mps,
+            altitude_m,
+            throttle,
+        });
     }
     if !(-1.0..=1.0).contains(&elevator) {
-        return Err(format!(
-            "level flight at {airspeed_mps} m/s needs elevator {elevator:.3} (outside −1…1)"
-        ));
+        return Err(TrimError::Elevator {
+            airspeed_mps,
+            elevator,
+        });
     }
     if alpha >= model.alpha_stall_rad || prop <= 0.0 {
-        return Err(format!(
-            "{airspeed_mps} m/s is below the stall speed at {altitude_m} m"
-        ));
+        return Err(TrimError::BelowStall {
+            airspeed_mps,
+            altitude_m,
+        });
     }
     Ok(Trim {
         state: state_for(model, airspeed_mps, altitude_m, &x),

@@ -1,15 +1,15 @@
-//! The live simulation behind the window: the aircraft flown by the pilot (or a scenario),
-//! one lane per algorithm, stepped at the fixed simulation rate from an accumulator driven by
+//! The live simulation behind the window: a [`Flight`] of the aircraft flown by the pilot (or
+//! a scenario), one lane per algorithm, stepped at the fixed simulation rate from an accumulator driven by
 //! wall time with a catch-up cap, plot histories, and recording. Wall time comes in as data,
 //! so the session is testable without a window.
 
 use super::history::Series;
-use crate::aircraft::{Aircraft, AircraftModel, AircraftOutputs, Controls, Trim, trim};
-use crate::cueing::{AlgorithmSpec, MotionSample};
-use crate::error::{Error, Result};
+use crate::aircraft::{AircraftModel, Controls, Trim};
+use crate::cueing::AlgorithmSpec;
+use crate::error::Result;
+use crate::pipeline::{AircraftRecord, AircraftSource, Flight, Row, Termination};
 use crate::platform::Rig;
-use crate::scenario::runner::AircraftRecord;
-use crate::scenario::{Lane, Row, Scenario};
+use crate::scenario::Scenario;
 use std::collections::VecDeque;
 
 /// Plot resolution (Hz) and history length (s).
@@ -69,42 +69,54 @@ pub struct AircraftHistory {
     pub w: [Series; 3],
 }
 
-/// One algorithm running live.
+/// Most algorithms side by side in the window.
+pub const MAX_LANES: usize = 4;
+
+/// What the window keeps of one lane besides the pipeline's own state.
 pub struct LiveLane {
-    pub lane: Lane,
+    /// Plot series.
     pub history: LaneHistory,
+    /// The last row.
     pub last: Option<Row>,
     /// The last 60 s of rows at the record rate, for live metrics.
     pub recent: VecDeque<Row>,
     recording: Option<Vec<Row>>,
 }
 
+impl LiveLane {
+    fn new(last: Option<Row>) -> Self {
+        LiveLane {
+            history: LaneHistory::new(span()),
+            last,
+            recent: VecDeque::with_capacity(recent_span()),
+            recording: None,
+        }
+    }
+}
+
 /// Result of one `advance`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Advance {
+    /// Simulation steps taken.
     pub steps: usize,
     /// Wall time dropped by the catch-up cap (s).
     pub dropped_s: f64,
 }
 
+/// A recording, lane by lane: (label, rows in the `run` CSV format).
+pub type Recording = Vec<(String, Vec<Row>)>;
+
+/// The live session: the flight, per-lane views, the accumulator and the recordings.
 pub struct LiveSession {
-    pub model: AircraftModel,
-    pub rig: Rig,
-    pub dt_s: f64,
-    pub aircraft: Aircraft,
-    pub trim: Trim,
-    pub lanes: Vec<LiveLane>,
+    model: AircraftModel,
+    flight: Flight<AircraftSource>,
+    lanes: Vec<LiveLane>,
+    /// Plot series of the aircraft.
     pub aircraft_history: AircraftHistory,
-    pub t_s: f64,
+    /// Time stands still while paused.
     pub paused: bool,
-    pub last_outputs: AircraftOutputs,
-    pub last_controls: Controls,
-    /// A scenario playing instead of the pilot, with its start time.
-    pub scenario: Option<(Scenario, f64)>,
-    /// Why the flight stopped (the ground, a non-finite state).
-    pub ended: Option<String>,
+    finished_recordings: Vec<Recording>,
     accumulator_s: f64,
-    step_index: u64,
     rate_window: VecDeque<(f64, usize)>,
     dropped_recently_s: f64,
 }
@@ -117,7 +129,31 @@ fn recent_span() -> usize {
     (HISTORY_S * RECORD_HZ) as usize
 }
 
+fn aircraft_history() -> AircraftHistory {
+    let s = || Series::new(span());
+    AircraftHistory {
+        f: [s(), s(), s()],
+        w: [s(), s(), s()],
+    }
+}
+
+/// A trimmed flight of `model` at these conditions; errors blame `--airspeed` (no trim) or
+/// the aircraft file (diverges).
+fn trimmed_flight(
+    model: &AircraftModel,
+    rig: Rig,
+    specs: &[AlgorithmSpec],
+    airspeed_mps: f64,
+    altitude_m: f64,
+    dt_s: f64,
+) -> Result<Flight<AircraftSource>> {
+    let source = AircraftSource::trimmed(model, airspeed_mps, altitude_m, dt_s)
+        .map_err(|e| e.blame(model, "--airspeed", "airspeed_mps"))?;
+    Flight::new(source, rig, specs, dt_s)
+}
+
 impl LiveSession {
+    /// A session trimmed at `airspeed_mps` and `altitude_m`, stepping at `rate_hz`.
     pub fn new(
         model: AircraftModel,
         rig: Rig,
@@ -126,158 +162,212 @@ impl LiveSession {
         altitude_m: f64,
         rate_hz: f64,
     ) -> Result<Self> {
-        let trimmed = trim(&model, airspeed_mps, altitude_m).map_err(Error::internal)?;
-        let dt_s = 1.0 / rate_hz;
-        let aircraft = Aircraft::new(model.clone(), trimmed.state);
-        let last_outputs = aircraft.outputs(&trimmed.controls);
-        let s = || Series::new(span());
-        let mut session = LiveSession {
+        let specs = &specs[..specs.len().min(MAX_LANES)];
+        let flight = trimmed_flight(&model, rig, specs, airspeed_mps, altitude_m, 1.0 / rate_hz)?;
+        Ok(LiveSession {
             model,
-            rig,
-            dt_s,
-            aircraft,
-            trim: trimmed,
-            lanes: Vec::new(),
-            aircraft_history: AircraftHistory {
-                f: [s(), s(), s()],
-                w: [s(), s(), s()],
-            },
-            t_s: 0.0,
+            lanes: specs.iter().map(|_| LiveLane::new(None)).collect(),
+            flight,
+            aircraft_history: aircraft_history(),
             paused: false,
-            last_outputs,
-            last_controls: trimmed.controls,
-            scenario: None,
-            ended: None,
+            finished_recordings: Vec::new(),
             accumulator_s: 0.0,
-            step_index: 0,
             rate_window: VecDeque::new(),
             dropped_recently_s: 0.0,
-        };
-        for spec in specs {
-            session.add_lane(spec.clone())?;
-        }
-        Ok(session)
+        })
     }
 
-    fn sample(&self) -> MotionSample {
-        MotionSample {
-            specific_force_mps2: self.last_outputs.specific_force_pilot_mps2,
-            rates_radps: self.last_outputs.rates_body_radps,
-        }
+    /// The rig.
+    pub fn rig(&self) -> &Rig {
+        self.flight.rig()
     }
 
-    /// Add an algorithm; it starts at rest for the current motion.
+    /// Simulation step (s).
+    pub fn dt_s(&self) -> f64 {
+        self.flight.dt_s()
+    }
+
+    /// Flight time (s).
+    pub fn t_s(&self) -> f64 {
+        self.flight.t_s()
+    }
+
+    /// The trim the flight started from.
+    pub fn trim(&self) -> &Trim {
+        self.flight.source().trim()
+    }
+
+    /// The aircraft's controls and outputs at the last step.
+    pub fn last(&self) -> AircraftRecord {
+        self.flight.source().last()
+    }
+
+    /// Why the flight stopped (the ground, divergence), if it has.
+    pub fn ended(&self) -> Option<&Termination> {
+        self.flight.ended()
+    }
+
+    /// The playing scenario, if any.
+    pub fn scenario(&self) -> Option<&Scenario> {
+        self.flight.source().script().map(|(s, _)| s)
+    }
+
+    /// Every lane: what it runs and what the window keeps of it.
+    pub fn lanes(&self) -> impl Iterator<Item = (&AlgorithmSpec, &LiveLane)> {
+        self.flight
+            .lanes()
+            .iter()
+            .map(|l| l.spec())
+            .zip(&self.lanes)
+    }
+
+    /// Number of lanes.
+    pub fn lane_count(&self) -> usize {
+        self.lanes.len()
+    }
+
+    /// Add an algorithm (at most [`MAX_LANES`]); it starts at rest for the current motion.
     pub fn add_lane(&mut self, spec: AlgorithmSpec) -> Result<()> {
-        let mut lane = Lane::new(spec, &self.rig, self.dt_s)?;
-        let sample = self.sample();
-        lane.advance(&self.rig, self.t_s, &sample, None, true, true);
-        let last = lane.rows.pop();
-        self.lanes.push(LiveLane {
-            lane,
-            history: LaneHistory::new(span()),
-            last,
-            recent: VecDeque::with_capacity(recent_span()),
-            recording: None,
-        });
+        if self.lanes.len() >= MAX_LANES {
+            return Err(crate::error::InputError::new(
+                "--cueing",
+                format!("at most {MAX_LANES} algorithms side by side"),
+            )
+            .into());
+        }
+        let row = self.flight.add_lane(spec)?;
+        self.lanes.push(LiveLane::new(row));
         Ok(())
     }
 
+    /// Replace every lane; a spec that cannot be built is skipped and its error returned.
+    pub fn set_lanes(&mut self, specs: &[AlgorithmSpec]) -> Vec<crate::error::Error> {
+        while !self.lanes.is_empty() {
+            self.lanes.pop();
+            self.flight.remove_lane(self.lanes.len());
+        }
+        specs
+            .iter()
+            .filter_map(|s| self.add_lane(s.clone()).err())
+            .collect()
+    }
+
+    /// Remove lane `index` (the last one stays).
     pub fn remove_lane(&mut self, index: usize) {
         if index < self.lanes.len() && self.lanes.len() > 1 {
+            self.finish_recording_of(index);
             self.lanes.remove(index);
+            self.flight.remove_lane(index);
         }
     }
 
     /// Switch lane `index` to another algorithm or parameter set, without a jump.
     pub fn switch_algorithm(&mut self, index: usize, spec: AlgorithmSpec) -> Result<()> {
-        let algorithm = spec.build(self.dt_s).map_err(Error::internal)?;
-        if let Some(l) = self.lanes.get_mut(index) {
-            l.lane.cueing.switch_to(algorithm);
-            l.lane.spec = spec;
-        }
-        Ok(())
+        self.flight.switch_lane(index, spec)
     }
 
     /// Back to the trimmed state of the current trim; clears the plots.
     pub fn reset_to_trim(&mut self) -> Result<()> {
-        let (v, h) = (self.trim_airspeed(), self.trim_altitude());
+        let (v, h) = (
+            self.trim().state.velocity_body_mps.norm(),
+            self.trim().state.altitude_m(),
+        );
         self.retrim(v, h)
     }
 
-    fn trim_airspeed(&self) -> f64 {
-        self.trim.state.velocity_body_mps.norm()
-    }
-
-    fn trim_altitude(&self) -> f64 {
-        self.trim.state.altitude_m()
-    }
-
-    /// Re-trim at the current airspeed and altitude (or the given ones) and restart there.
+    /// Restart trimmed at this airspeed and altitude, with the same lanes; clears the plots.
+    /// A recording in progress is finished (see [`LiveSession::take_finished_recordings`])
+    /// and goes on in the new flight.
     pub fn retrim(&mut self, airspeed_mps: f64, altitude_m: f64) -> Result<()> {
-        let trimmed = trim(&self.model, airspeed_mps, altitude_m).map_err(Error::internal)?;
-        self.trim = trimmed;
-        self.aircraft = Aircraft::new(self.model.clone(), trimmed.state);
-        self.last_outputs = self.aircraft.outputs(&trimmed.controls);
-        self.last_controls = trimmed.controls;
-        self.ended = None;
-        self.accumulator_s = 0.0;
-        let specs: Vec<AlgorithmSpec> = self.lanes.iter().map(|l| l.lane.spec.clone()).collect();
-        self.lanes.clear();
-        for series in self
-            .aircraft_history
-            .f
-            .iter_mut()
-            .chain(self.aircraft_history.w.iter_mut())
-        {
-            series.clear();
+        let specs: Vec<AlgorithmSpec> = self.lanes().map(|(s, _)| s.clone()).collect();
+        let flight = trimmed_flight(
+            &self.model,
+            self.rig().clone(),
+            &specs,
+            airspeed_mps,
+            altitude_m,
+            self.dt_s(),
+        )?;
+        let recording = self.is_recording();
+        if recording {
+            let done = self.stop_recording();
+            self.finished_recordings.push(done);
         }
-        for spec in specs {
-            self.add_lane(spec)?;
+        self.flight = flight;
+        self.lanes = specs.iter().map(|_| LiveLane::new(None)).collect();
+        self.aircraft_history = aircraft_history();
+        self.accumulator_s = 0.0;
+        if recording {
+            self.start_recording();
         }
         Ok(())
     }
 
+    /// Re-trim at the current airspeed and altitude.
     pub fn retrim_here(&mut self) -> Result<()> {
-        let (v, h) = (self.last_outputs.airspeed_mps, self.last_outputs.altitude_m);
-        self.retrim(v, h)
+        let o = self.last().outputs;
+        self.retrim(o.airspeed_mps, o.altitude_m)
     }
 
-    /// Play a scenario: re-trim to its start and let it drive the controls.
+    /// Play a scenario: re-trim to its start and let it drive the controls; when it is over
+    /// the pilot flies on.
     pub fn play_scenario(&mut self, scenario: Scenario) -> Result<()> {
         self.retrim(scenario.trim.airspeed_mps, scenario.trim.altitude_m)?;
-        self.scenario = Some((scenario, self.t_s));
+        let t0 = self.t_s();
+        self.flight.source_mut().play(scenario, t0);
         Ok(())
     }
 
+    /// Stop a playing scenario (the pilot flies from here).
+    pub fn stop_scenario(&mut self) {
+        self.flight.source_mut().stop_script();
+    }
+
+    /// Start recording every lane at the record rate.
     pub fn start_recording(&mut self) {
         for l in &mut self.lanes {
             l.recording = Some(Vec::new());
         }
     }
 
+    /// True while recording.
     pub fn is_recording(&self) -> bool {
         self.lanes.iter().any(|l| l.recording.is_some())
     }
 
-    /// Stop recording; returns (label, rows) per lane, in the `run` CSV format's rows.
-    pub fn stop_recording(&mut self) -> Vec<(String, Vec<Row>)> {
-        self.lanes
-            .iter_mut()
-            .filter_map(|l| l.recording.take().map(|r| (l.lane.spec.label.clone(), r)))
+    /// Stop recording; returns (label, rows) per lane.
+    pub fn stop_recording(&mut self) -> Recording {
+        let labels: Vec<String> = self.lanes().map(|(s, _)| s.label.clone()).collect();
+        labels
+            .into_iter()
+            .zip(&mut self.lanes)
+            .filter_map(|(label, l)| l.recording.take().map(|r| (label, r)))
             .collect()
+    }
+
+    fn finish_recording_of(&mut self, index: usize) {
+        let label = self.flight.lanes()[index].spec().label.clone();
+        if let Some(rows) = self.lanes[index].recording.take() {
+            self.finished_recordings.push(vec![(label, rows)]);
+        }
+    }
+
+    /// Recordings finished by a reset, a re-trim, a scenario start or a removed lane, for the
+    /// window to save.
+    pub fn take_finished_recordings(&mut self) -> Vec<Recording> {
+        std::mem::take(&mut self.finished_recordings)
     }
 
     /// Perception and workspace metrics of every lane over its recent rows.
     pub fn live_metrics(&self) -> Vec<(String, crate::evaluate::Metrics)> {
         let thresholds = crate::evaluate::Thresholds::default();
-        self.lanes
-            .iter()
-            .filter(|l| l.recent.len() > 10)
-            .map(|l| {
+        self.lanes()
+            .filter(|(_, l)| l.recent.len() > 10)
+            .map(|(spec, l)| {
                 let rows: Vec<Row> = l.recent.iter().copied().collect();
                 (
-                    l.lane.spec.label.clone(),
-                    crate::evaluate::evaluate(&rows, &self.rig, &thresholds),
+                    spec.label.clone(),
+                    crate::evaluate::evaluate(&rows, self.rig(), &thresholds),
                 )
             })
             .collect()
@@ -306,16 +396,17 @@ impl LiveSession {
         };
         let mut dropped = 0.0;
         let mut steps = 0usize;
-        if !self.paused && self.ended.is_none() {
+        self.flight.source_mut().pilot = pilot;
+        if !self.paused && self.ended().is_none() {
             self.accumulator_s += wall;
             if self.accumulator_s > MAX_CATCH_UP_S {
                 dropped = self.accumulator_s - MAX_CATCH_UP_S;
                 self.accumulator_s = MAX_CATCH_UP_S;
             }
             // A tolerance of 1e-9 of a step absorbs the rounding of repeated subtraction.
-            while self.accumulator_s >= self.dt_s * (1.0 - 1e-9) && self.ended.is_none() {
-                self.accumulator_s -= self.dt_s;
-                self.step(pilot);
+            let dt = self.dt_s();
+            while self.accumulator_s >= dt * (1.0 - 1e-9) && self.step() {
+                self.accumulator_s -= dt;
                 steps += 1;
             }
         }
@@ -336,63 +427,41 @@ impl LiveSession {
         }
     }
 
-    fn step(&mut self, pilot: Controls) {
-        let controls = match &self.scenario {
-            Some((s, t0)) if self.t_s - t0 <= s.duration_s => {
-                s.controls_at(self.t_s - t0, &self.trim.controls)
+    /// One simulation step; false once the flight has ended.
+    fn step(&mut self) -> bool {
+        let every = |hz: f64| (1.0 / (self.flight.dt_s() * hz)).round().max(1.0) as u64;
+        let (log_every, plot_every) = (every(RECORD_HZ), every(PLOT_HZ));
+        let index = self.flight.steps();
+        let Ok(step) = self.flight.step() else {
+            return false;
+        };
+        let (log, plot) = (
+            index.is_multiple_of(log_every),
+            index.is_multiple_of(plot_every),
+        );
+        for (l, row) in self.lanes.iter_mut().zip(step.rows) {
+            l.last = Some(*row);
+            if plot {
+                l.history.push(row);
             }
-            _ => pilot.sanitized(),
-        };
-        let outputs = self.aircraft.step(&controls, self.dt_s);
-        let sample = MotionSample {
-            specific_force_mps2: outputs.specific_force_pilot_mps2,
-            rates_radps: outputs.rates_body_radps,
-        };
-        if !sample.is_finite() || !self.aircraft.state.is_finite() {
-            self.ended = Some(format!(
-                "the flight model became non-finite at t = {:.2} s",
-                self.t_s
-            ));
-            return;
-        }
-        if outputs.altitude_m <= 0.0 {
-            self.ended = Some(format!(
-                "the aircraft reached the ground at t = {:.2} s (no ground model): reset or re-trim",
-                self.t_s
-            ));
-            return;
-        }
-        self.last_outputs = outputs;
-        self.last_controls = controls;
-        let every = |hz: f64| (1.0 / (self.dt_s * hz)).round().max(1.0) as u64;
-        let log = self.step_index.is_multiple_of(every(RECORD_HZ));
-        let plot = self.step_index.is_multiple_of(every(PLOT_HZ));
-        let record = Some(AircraftRecord { controls, outputs });
-        for l in &mut self.lanes {
-            l.lane
-                .advance(&self.rig, self.t_s, &sample, record, false, log);
-            if let Some(row) = l.lane.rows.pop() {
-                if plot {
-                    l.history.push(&row);
-                }
+            if log {
                 if l.recent.len() >= recent_span() {
                     l.recent.pop_front();
                 }
-                l.recent.push_back(row);
+                l.recent.push_back(*row);
                 if let Some(rec) = &mut l.recording {
-                    rec.push(row);
+                    rec.push(*row);
                 }
-                l.last = Some(row);
             }
         }
         if plot {
+            let m = &step.sample.motion;
             for i in 0..3 {
-                self.aircraft_history.f[i].push(self.t_s, outputs.specific_force_pilot_mps2[i]);
-                self.aircraft_history.w[i].push(self.t_s, outputs.rates_body_radps[i]);
+                self.aircraft_history.f[i].push(step.t_s, m.specific_force_mps2[i]);
+                self.aircraft_history.w[i].push(step.t_s, m.rates_radps[i]);
             }
         }
-        self.t_s += self.dt_s;
-        self.step_index += 1;
+        true
     }
 }
 
@@ -417,11 +486,15 @@ mod tests {
     fn keeps_the_fixed_rate_at_any_frame_rate() {
         for fps in [30.0, 60.0, 144.0] {
             let mut s = session();
-            let trim = s.trim.controls;
+            let trim = s.trim().controls;
             for _ in 0..(10.0 * fps) as usize {
                 s.advance(1.0 / fps, trim);
             }
-            assert!((s.t_s - 10.0).abs() < 2e-3, "{fps} fps: sim time {}", s.t_s);
+            assert!(
+                (s.t_s() - 10.0).abs() < 2e-3,
+                "{fps} fps: sim time {}",
+                s.t_s
+            );
             assert!(
                 (s.sim_rate_hz() - 1000.0).abs() < 10.0,
                 "{}",
@@ -434,7 +507,7 @@ mod tests {
     #[test]
     fn catch_up_is_capped_and_reported() {
         let mut s = session();
-        let a = s.advance(2.0, s.trim.controls);
+        let a = s.advance(2.0, s.trim().controls);
         assert_eq!(a.steps, (MAX_CATCH_UP_S / 0.001).round() as usize);
         assert!((a.dropped_s - (2.0 - MAX_CATCH_UP_S)).abs() < 1e-9);
         assert!(s.behind_real_time());
@@ -444,8 +517,8 @@ mod tests {
     fn pause_stops_time_and_scenario_drives_controls() {
         let mut s = session();
         s.paused = true;
-        s.advance(0.5, s.trim.controls);
-        assert_eq!(s.t_s, 0.0);
+        s.advance(0.5, s.trim().controls);
+        assert_eq!(s.t_s(), 0.0);
         s.paused = false;
         s.play_scenario(Scenario::load("throttle-step").unwrap())
             .unwrap();
@@ -453,13 +526,13 @@ mod tests {
             s.advance(1.0 / 60.0, Controls::default());
         }
         assert_eq!(
-            s.last_controls.throttle, 1.0,
+            s.last().controls.throttle,
+            1.0,
             "the scenario's full throttle, not the pilot's idle"
         );
         assert!(
-            s.lanes
-                .iter()
-                .all(|l| !l.history.legs[0].points().is_empty())
+            s.lanes()
+                .all(|(_, l)| !l.history.legs[0].points().is_empty())
         );
     }
 
@@ -468,12 +541,12 @@ mod tests {
         let mut s = session();
         s.start_recording();
         for _ in 0..60 {
-            s.advance(1.0 / 60.0, s.trim.controls);
+            s.advance(1.0 / 60.0, s.trim().controls);
         }
         s.switch_algorithm(0, crate::cueing::params::built_in("deadzone").unwrap())
             .unwrap();
         for _ in 0..60 {
-            s.advance(1.0 / 60.0, s.trim.controls);
+            s.advance(1.0 / 60.0, s.trim().controls);
         }
         let metrics = s.live_metrics();
         assert_eq!(metrics.len(), 2);

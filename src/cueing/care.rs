@@ -49,6 +49,25 @@ fn lyapunov(m: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     Some(DMatrix::from_column_slice(n, n, x.as_slice()))
 }
 
+/// Why the CARE has no (computable) stabilising solution.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CareError {
+    /// The control weight R cannot be inverted (a zero weight).
+    #[error("R is singular (a control weight is zero)")]
+    SingularR,
+    /// No stabilising solution: typically a state that no weight penalises.
+    #[error(
+        "the Hamiltonian has eigenvalues on the imaginary axis (no stabilising solution: a mode that no weight penalises)"
+    )]
+    ImaginaryAxis,
+    /// The matrix-sign iteration did not converge.
+    #[error("matrix-sign iteration did not converge")]
+    NoConvergence,
+    /// The least-squares solve for P failed.
+    #[error("least-squares solve for P failed: {0}")]
+    LeastSquares(String),
+}
+
 /// Solve the CARE. `n` is the cross term (`None`: zero).
 pub fn solve(
     a: &DMatrix<f64>,
@@ -56,11 +75,11 @@ pub fn solve(
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
     n: Option<&DMatrix<f64>>,
-) -> Result<CareSolution, String> {
+) -> Result<CareSolution, CareError> {
     let dim = a.nrows();
     let m = b.ncols();
     let n = n.cloned().unwrap_or_else(|| DMatrix::zeros(dim, m));
-    let r_inv = r.clone().try_inverse().ok_or("R is singular")?;
+    let r_inv = r.clone().try_inverse().ok_or(CareError::SingularR)?;
     let a_t = a - b * &r_inv * n.transpose();
     let q_t = q - &n * &r_inv * n.transpose();
     let g = b * &r_inv * b.transpose();
@@ -76,9 +95,7 @@ pub fn solve(
     for _ in 0..200 {
         let lu = z.clone().lu();
         let log_det: f64 = (0..2 * dim).map(|i| lu.u()[(i, i)].abs().ln()).sum();
-        let inv = lu
-            .try_inverse()
-            .ok_or("Hamiltonian has eigenvalues on the imaginary axis")?;
+        let inv = lu.try_inverse().ok_or(CareError::ImaginaryAxis)?;
         let c = (-log_det / (2 * dim) as f64).exp();
         let next = (&z * c + inv / c) * 0.5;
         let change = (&next - &z).norm() / next.norm();
@@ -89,7 +106,7 @@ pub fn solve(
         }
     }
     if !converged {
-        return Err("matrix-sign iteration did not converge".into());
+        return Err(CareError::NoConvergence);
     }
     let w11 = z.view((0, 0), (dim, dim)).into_owned();
     let w12 = z.view((0, dim), (dim, dim)).into_owned();
@@ -105,7 +122,7 @@ pub fn solve(
     let mut p = lhs
         .svd(true, true)
         .solve(&rhs, 1e-14)
-        .map_err(|e| format!("least-squares solve for P failed: {e}"))?;
+        .map_err(|e| CareError::LeastSquares(e.to_string()))?;
     p = (&p + p.transpose()) * 0.5;
 
     // Newton–Kleinman refinement: (Ã − GP)ᵀX + X(Ã − GP) = −(Q̃ + PGP).

@@ -14,7 +14,7 @@ pub mod vestibular;
 use crate::frames::{Pose, STANDARD_GRAVITY_MPS2};
 use nalgebra::Vector3;
 
-pub use params::{AlgorithmSpec, parse_list};
+pub use params::{Algorithm, AlgorithmSpec, parse_list};
 pub use switcher::SwitchableCueing;
 
 /// The motion a cueing algorithm reproduces, at the pilot's head, body axes.

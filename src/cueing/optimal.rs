@@ -223,6 +223,8 @@ impl OptimalParams {
 #[derive(Debug, Clone)]
 pub struct ChannelDesign {
     pub name: &'static str,
+    /// The parameter-file weights of this channel (`optimal.surge.q_force = 1, …`).
+    pub weights: String,
     pub a: DMatrix<f64>,
     pub b: DMatrix<f64>,
     pub q: DMatrix<f64>,
@@ -261,6 +263,8 @@ fn stack(models: &[Siso]) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
 /// A channel's structure before weighting.
 struct ChannelSpec {
     name: &'static str,
+    /// The parameter-file weights of this channel, for messages (`surge.q_force = 1, …`).
+    weights: String,
     vestibular: Vec<Siso>,
     /// Platform kinematics ẋ_d = A_d x_d + B_d δ.
     a_d: DMatrix<f64>,
@@ -276,7 +280,7 @@ struct ChannelSpec {
     outputs: Vec<usize>,
 }
 
-fn design_channel(spec: ChannelSpec) -> Result<ChannelDesign, String> {
+fn design_channel(spec: ChannelSpec) -> Result<ChannelDesign, DesignError> {
     let (a_v, b_v, c_v) = stack(&spec.vestibular);
     let ne = a_v.nrows();
     let nd = spec.a_d.nrows();
@@ -304,8 +308,11 @@ fn design_channel(spec: ChannelSpec) -> Result<ChannelDesign, String> {
         q[(ne + i, ne + i)] = *w;
     }
     let r = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(spec.r.clone()));
-    let solution =
-        care::solve(&a, &b, &q, &r, None).map_err(|e| format!("{} channel: {e}", spec.name))?;
+    let solution = care::solve(&a, &b, &q, &r, None).map_err(|cause| DesignError::Riccati {
+        channel: spec.name,
+        weights: spec.weights.clone(),
+        cause,
+    })?;
     let k = &solution.k;
     let closed = &a - &b * k;
     let closed_loop_eigenvalues = closed
@@ -334,6 +341,7 @@ fn design_channel(spec: ChannelSpec) -> Result<ChannelDesign, String> {
         .copy_from(&(-&k_n));
     Ok(ChannelDesign {
         name: spec.name,
+        weights: spec.weights,
         a,
         b,
         q,
@@ -368,6 +376,7 @@ fn coupled_spec(
     c_d[(0, 3)] = gravity_sign * STANDARD_GRAVITY_MPS2;
     ChannelSpec {
         name,
+        weights: String::new(),
         vestibular: vec![otolith(oto), canal(scc)],
         a_d,
         b_d,
@@ -405,6 +414,7 @@ fn single_spec(
     b_d[nd - 1] = 1.0;
     ChannelSpec {
         name,
+        weights: String::new(),
         vestibular: vec![model],
         a_d,
         b_d,
@@ -419,55 +429,128 @@ fn single_spec(
 }
 
 /// Design all four channels: longitudinal, lateral, heave, yaw.
-pub fn design(p: &OptimalParams) -> Result<Vec<ChannelDesign>, String> {
+pub fn design(p: &OptimalParams) -> Result<Vec<ChannelDesign>, DesignError> {
     let g = p.input_bandwidth_radps;
     let h = &p.heave;
     let y = &p.yaw;
+    let named = |mut spec: ChannelSpec, weights: String| {
+        spec.weights = weights;
+        spec
+    };
     Ok(vec![
-        design_channel(coupled_spec(
-            "longitudinal (surge + pitch)",
-            &p.otolith,
-            &p.canal_pitch,
-            &p.surge,
-            1.0,
-            g,
+        design_channel(named(
+            coupled_spec(
+                "longitudinal (surge + pitch)",
+                &p.otolith,
+                &p.canal_pitch,
+                &p.surge,
+                1.0,
+                g,
+            ),
+            weights_text("surge", &p.surge),
         ))?,
-        design_channel(coupled_spec(
-            "lateral (sway + roll)",
-            &p.otolith,
-            &p.canal_roll,
-            &p.sway,
-            -1.0,
-            g,
+        design_channel(named(
+            coupled_spec(
+                "lateral (sway + roll)",
+                &p.otolith,
+                &p.canal_roll,
+                &p.sway,
+                -1.0,
+                g,
+            ),
+            weights_text("sway", &p.sway),
         ))?,
-        design_channel(single_spec(
-            "heave",
-            otolith(&p.otolith),
-            h.q_force,
-            vec![h.rd_position_integral, h.rd_position, h.rd_velocity],
-            h.r_accel,
-            g,
+        design_channel(named(
+            single_spec(
+                "heave",
+                otolith(&p.otolith),
+                h.q_force,
+                vec![h.rd_position_integral, h.rd_position, h.rd_velocity],
+                h.r_accel,
+                g,
+            ),
+            weights_text("heave", h),
         ))?,
-        design_channel(single_spec(
-            "yaw",
-            canal(&p.canal_yaw),
-            y.q_rate,
-            vec![y.rd_angle_integral, y.rd_angle],
-            y.r_rate,
-            g,
+        design_channel(named(
+            single_spec(
+                "yaw",
+                canal(&p.canal_yaw),
+                y.q_rate,
+                vec![y.rd_angle_integral, y.rd_angle],
+                y.r_rate,
+                g,
+            ),
+            weights_text("yaw", y),
         ))?,
     ])
+}
+
+/// `table.key = value, …` of a weights table, as a parameter file names them.
+fn weights_text(table: &str, weights: &impl Serialize) -> String {
+    let value = serde_json::to_value(weights).unwrap_or_default();
+    let Some(map) = value.as_object() else {
+        return String::new();
+    };
+    map.iter()
+        .map(|(k, v)| format!("optimal.{table}.{k} = {v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Why the optimal algorithm cannot be designed from its parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DesignError {
+    /// The channel's Riccati equation has no stabilising solution for these weights.
+    #[error("{channel} channel cannot be designed with {weights}: {cause}")]
+    Riccati {
+        /// Channel name.
+        channel: &'static str,
+        /// The channel's weights.
+        weights: String,
+        /// The solver's reason.
+        cause: care::CareError,
+    },
+    /// The Riccati solution is not accurate enough.
+    #[error("{channel} channel with {weights}: Riccati residual {residual:e} is above 1e-9")]
+    Residual {
+        /// Channel name.
+        channel: &'static str,
+        /// The channel's weights.
+        weights: String,
+        /// Relative residual.
+        residual: f64,
+    },
+    /// The closed loop is not stable.
+    #[error("{channel} channel with {weights}: the closed loop is not stable")]
+    Unstable {
+        /// Channel name.
+        channel: &'static str,
+        /// The channel's weights.
+        weights: String,
+    },
+    /// The washout filter cannot be discretised at this step.
+    #[error("{channel} channel: the washout filter cannot be discretised at this step")]
+    Discretise {
+        /// Channel name.
+        channel: &'static str,
+    },
+    /// A filter of unexpected size (a bug).
+    #[error("{channel} channel: unexpected filter size")]
+    FilterSize {
+        /// Channel name.
+        channel: &'static str,
+    },
 }
 
 fn to_fixed<const N: usize, const M: usize, const P: usize>(
     d: &ChannelDesign,
     dt_s: f64,
-) -> Result<Discrete<N, M, P>, String> {
+) -> Result<Discrete<N, M, P>, DesignError> {
     let ok = d.filter_a.shape() == (N, N)
         && d.filter_b.shape() == (N, M)
         && d.filter_c.shape() == (P, N);
     if !ok {
-        return Err(format!("{}: unexpected filter size", d.name));
+        return Err(DesignError::FilterSize { channel: d.name });
     }
     let cont = Continuous {
         a: SMatrix::<f64, N, N>::from_fn(|i, j| d.filter_a[(i, j)]),
@@ -475,7 +558,7 @@ fn to_fixed<const N: usize, const M: usize, const P: usize>(
         c: SMatrix::<f64, P, N>::from_fn(|i, j| d.filter_c[(i, j)]),
         d: SMatrix::<f64, P, M>::from_fn(|i, j| d.filter_d[(i, j)]),
     };
-    Discrete::new(cont, dt_s).ok_or_else(|| format!("{}: filter cannot be discretised", d.name))
+    Discrete::new(cont, dt_s).ok_or(DesignError::Discretise { channel: d.name })
 }
 
 /// The optimal algorithm: four discrete filters designed from the parameters.
@@ -490,18 +573,25 @@ pub struct Optimal {
 }
 
 impl Optimal {
-    pub fn new(params: OptimalParams, dt_s: f64) -> Result<Self, String> {
+    pub fn new(params: OptimalParams, dt_s: f64) -> Result<Self, DesignError> {
         let designs = design(&params)?;
         let worst_residual = designs
             .iter()
             .map(|d| d.solution.relative_residual)
             .fold(0.0, f64::max);
-        if worst_residual > 1e-9 {
-            return Err(format!("Riccati residual {worst_residual:e} is above 1e-9"));
-        }
         for d in &designs {
+            if d.solution.relative_residual > 1e-9 {
+                return Err(DesignError::Residual {
+                    channel: d.name,
+                    weights: d.weights.clone(),
+                    residual: d.solution.relative_residual,
+                });
+            }
             if d.closed_loop_eigenvalues.iter().any(|e| e.0 >= 0.0) {
-                return Err(format!("{}: closed loop is not stable", d.name));
+                return Err(DesignError::Unstable {
+                    channel: d.name,
+                    weights: d.weights.clone(),
+                });
             }
         }
         Ok(Optimal {

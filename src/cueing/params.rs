@@ -15,12 +15,102 @@
 use super::CueingAlgorithm;
 use super::classical::{self, ClassicalParams};
 use super::deadzone::DeadZoneParams;
-use super::optimal::{Optimal, OptimalParams};
+use super::optimal::{DesignError, Optimal, OptimalParams};
 use crate::config::Source;
 use crate::error::InputError;
 use serde::{Deserialize, Serialize};
 
-pub const BUILT_IN_NAMES: &[&str] = &["classical", "classical-3rd", "deadzone", "optimal"];
+/// The built-in algorithms (each a base that parameter files and inline variants modify).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Algorithm {
+    /// Classical washout, 2nd-order high-pass.
+    #[serde(rename = "classical")]
+    Classical,
+    /// Classical washout, 3rd-order high-pass.
+    #[serde(rename = "classical-3rd")]
+    Classical3rd,
+    /// Classical washout with a dead zone and a bang-bang return.
+    #[serde(rename = "deadzone")]
+    DeadZone,
+    /// LQR optimal washout with vestibular models.
+    #[serde(rename = "optimal")]
+    Optimal,
+}
+
+impl Algorithm {
+    /// Every built-in algorithm, in the order `all` lists them.
+    pub const ALL: [Algorithm; 4] = [
+        Algorithm::Classical,
+        Algorithm::Classical3rd,
+        Algorithm::DeadZone,
+        Algorithm::Optimal,
+    ];
+
+    /// The name on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Classical => "classical",
+            Algorithm::Classical3rd => "classical-3rd",
+            Algorithm::DeadZone => "deadzone",
+            Algorithm::Optimal => "optimal",
+        }
+    }
+
+    fn names() -> String {
+        Algorithm::ALL.map(Algorithm::name).join(", ")
+    }
+}
+
+impl std::fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Algorithm::ALL
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| format!("unknown algorithm `{s}` (known: {})", Algorithm::names()))
+    }
+}
+
+/// Lane labels that would name a file washout writes itself (`run.json`, `metrics.csv`,
+/// `report.md`, the `frames/` folder).
+pub const RESERVED_LABELS: &[&str] = &["run", "metrics", "report", "frames"];
+
+/// Longest lane label (bytes).
+pub const MAX_LABEL_BYTES: usize = 100;
+
+/// Check a lane label: it names `<label>.csv` and plots, so it must be a plain file name of
+/// letters, digits, '-', '_', '.', not `.`/`..`, at most 100 bytes and not reserved.
+pub fn check_label(label: &str) -> Result<(), String> {
+    if label.is_empty() || label.len() > MAX_LABEL_BYTES {
+        return Err(format!(
+            "label `{label}` must be 1…{MAX_LABEL_BYTES} bytes long"
+        ));
+    }
+    if label == "." || label == ".." || label.starts_with('.') {
+        return Err(format!("label `{label}` must not start with '.'"));
+    }
+    if !label
+        .chars()
+        .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+    {
+        return Err(format!(
+            "label `{label}` must use only letters, digits, '-', '_', '.' (it names the output files)"
+        ));
+    }
+    if RESERVED_LABELS.contains(&label) {
+        return Err(format!(
+            "label `{label}` would overwrite a file washout writes itself ({})",
+            RESERVED_LABELS.join(", ")
+        ));
+    }
+    Ok(())
+}
 
 /// Default ω_b of the 3rd-order high-pass, per axis (rad/s). Chosen here (seed 002's values
 /// lost their symbols): x 0.5 (the sheet's §7.2 row 2.5/1/0.5: peak displacement 0.0957 m
@@ -38,28 +128,33 @@ pub enum AlgorithmParams {
 /// One algorithm to run: a label (output file name) and its parameters.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AlgorithmSpec {
+    /// Names the lane's CSV and plots.
     pub label: String,
-    /// The base algorithm's built-in name.
-    pub algorithm: String,
+    /// The base algorithm.
+    pub algorithm: Algorithm,
+    /// Resolved parameters.
     pub params: AlgorithmParams,
+    /// What the user chose, as `--cueing` takes it again: a built-in name, an inline
+    /// variant, or a parameter file's absolute path.
+    pub choice: String,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CueingFile {
-    algorithm: String,
+    algorithm: Algorithm,
     label: Option<String>,
     classical: Option<ClassicalParams>,
     optimal: Option<OptimalParams>,
 }
 
 /// Fill what the base algorithm decides: the high-pass order and the dead-zone block.
-fn resolve_classical(algorithm: &str, mut p: ClassicalParams) -> ClassicalParams {
+fn resolve_classical(algorithm: Algorithm, mut p: ClassicalParams) -> ClassicalParams {
     match algorithm {
-        "classical-3rd" => {
+        Algorithm::Classical3rd => {
             p.hp_order.get_or_insert(3);
         }
-        "deadzone" => {
+        Algorithm::DeadZone => {
             p.hp_order.get_or_insert(2);
             p.deadzone.get_or_insert_with(DeadZoneParams::default);
         }
@@ -70,58 +165,44 @@ fn resolve_classical(algorithm: &str, mut p: ClassicalParams) -> ClassicalParams
     p
 }
 
-/// Defaults of a built-in algorithm.
+/// Defaults of a built-in algorithm by name.
 pub fn built_in(name: &str) -> Option<AlgorithmSpec> {
-    let params = match name {
-        "classical" | "deadzone" => {
-            AlgorithmParams::Classical(resolve_classical(name, ClassicalParams::default()))
+    name.parse().ok().map(defaults)
+}
+
+/// Defaults of a built-in algorithm.
+pub fn defaults(algorithm: Algorithm) -> AlgorithmSpec {
+    let params = match algorithm {
+        Algorithm::Classical | Algorithm::DeadZone => {
+            AlgorithmParams::Classical(resolve_classical(algorithm, ClassicalParams::default()))
         }
-        "classical-3rd" => {
+        Algorithm::Classical3rd => {
             let mut p = ClassicalParams::default();
             p.x.hp_wb_radps = THIRD_ORDER_WB_RADPS[0];
             p.y.hp_wb_radps = THIRD_ORDER_WB_RADPS[1];
             p.z.hp_wb_radps = THIRD_ORDER_WB_RADPS[2];
-            AlgorithmParams::Classical(resolve_classical(name, p))
+            AlgorithmParams::Classical(resolve_classical(algorithm, p))
         }
-        "optimal" => AlgorithmParams::Optimal(OptimalParams::default()),
-        _ => return None,
+        Algorithm::Optimal => AlgorithmParams::Optimal(OptimalParams::default()),
     };
-    Some(AlgorithmSpec {
-        label: name.to_string(),
-        algorithm: name.to_string(),
+    AlgorithmSpec {
+        label: algorithm.name().to_string(),
+        algorithm,
         params,
-    })
+        choice: algorithm.name().to_string(),
+    }
 }
 
 /// Parse a parameter file.
 pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, InputError> {
     let file: CueingFile = source.parse()?;
     let c = source.checker();
-    if !BUILT_IN_NAMES.contains(&file.algorithm.as_str()) {
-        return Err(c.error(
-            "algorithm",
-            format!(
-                "unknown algorithm `{}` (known: {})",
-                file.algorithm,
-                BUILT_IN_NAMES.join(", ")
-            ),
-        ));
-    }
     let label = file
         .label
         .clone()
         .unwrap_or_else(|| default_label.to_string());
-    if label.is_empty()
-        || !label
-            .chars()
-            .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
-    {
-        return Err(c.error(
-            "label",
-            "label must be non-empty and use only letters, digits, '-', '_', '.'",
-        ));
-    }
-    let params = if file.algorithm == "optimal" {
+    check_label(&label).map_err(|why| c.error("label", why))?;
+    let params = if file.algorithm == Algorithm::Optimal {
         if file.classical.is_some() {
             return Err(c.error(
                 "classical",
@@ -141,14 +222,14 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
                 ),
             ));
         }
-        let base = match built_in(&file.algorithm).map(|s| s.params) {
-            Some(AlgorithmParams::Classical(p)) => p,
-            _ => ClassicalParams::default(),
+        let base = match defaults(file.algorithm).params {
+            AlgorithmParams::Classical(p) => p,
+            AlgorithmParams::Optimal(_) => ClassicalParams::default(),
         };
         let given = file.classical.unwrap_or(base);
         // Fields the file leaves out take the defaults, which are the same for the family
         // except the high-pass order and the dead-zone block, resolved here.
-        let p = resolve_classical(&file.algorithm, given);
+        let p = resolve_classical(file.algorithm, given);
         p.validate(&c, "classical.")?;
         AlgorithmParams::Classical(p)
     };
@@ -156,6 +237,7 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
         label,
         algorithm: file.algorithm,
         params,
+        choice: source.name.clone(),
     })
 }
 
@@ -169,8 +251,12 @@ const ALIASES: &[(&str, &str)] = &[
 
 /// `NAME:key=value[:key=value…]`, e.g. `classical:x.hp_wn=4.0` or `classical:scale=0.7`:
 /// the base algorithm with those parameters changed (keys as in a parameter file's table).
-fn inline_variant(item: &str, base: &str, overrides: &str) -> Result<AlgorithmSpec, InputError> {
-    let table = if base == "optimal" {
+fn inline_variant(
+    item: &str,
+    base: Algorithm,
+    overrides: &str,
+) -> Result<AlgorithmSpec, InputError> {
+    let table = if base == Algorithm::Optimal {
         "optimal"
     } else {
         "classical"
@@ -212,10 +298,13 @@ fn inline_variant(item: &str, base: &str, overrides: &str) -> Result<AlgorithmSp
         })
         .collect();
     let text = format!("algorithm = \"{base}\"\nlabel = \"{label}\"\n[{table}]\n{body}");
-    from_toml(&Source::new(format!("--cueing {item}"), &text), &label).map_err(|mut e| {
-        e.line = None;
-        e
-    })
+    let mut spec =
+        from_toml(&Source::new(format!("--cueing {item}"), &text), &label).map_err(|mut e| {
+            e.line = None;
+            e
+        })?;
+    spec.choice = item.to_string();
+    Ok(spec)
 }
 
 /// Parse a comma-separated list of names, files and inline variants, or `all`.
@@ -229,7 +318,7 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
             ));
         }
         if item == "all" {
-            out.extend(BUILT_IN_NAMES.iter().filter_map(|n| built_in(n)));
+            out.extend(Algorithm::ALL.map(defaults));
             continue;
         }
         if let Some(spec) = built_in(item) {
@@ -237,7 +326,7 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
             continue;
         }
         if let Some((base, overrides)) = item.split_once(':')
-            && BUILT_IN_NAMES.contains(&base)
+            && let Ok(base) = base.parse::<Algorithm>()
         {
             out.push(inline_variant(item, base, overrides)?);
             continue;
@@ -247,16 +336,21 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
                 "--cueing",
                 format!(
                     "`{item}` is neither a built-in algorithm ({}) nor a readable file: {e}",
-                    BUILT_IN_NAMES.join(", ")
+                    Algorithm::names()
                 ),
             )
         })?;
+        let path = std::fs::canonicalize(item)
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|_| item.to_string());
         let stem = std::path::Path::new(item)
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or("custom")
             .to_string();
-        out.push(from_toml(&Source::new(item, &text), &stem)?);
+        let mut spec = from_toml(&Source::new(item, &text), &stem)?;
+        spec.choice = path;
+        out.push(spec);
     }
     for (i, a) in out.iter().enumerate() {
         if out[..i].iter().any(|b| b.label == a.label) {
@@ -271,7 +365,7 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
 
 impl AlgorithmSpec {
     /// Build the algorithm for step `dt_s`.
-    pub fn build(&self, dt_s: f64) -> Result<Box<dyn CueingAlgorithm>, String> {
+    pub fn build(&self, dt_s: f64) -> Result<Box<dyn CueingAlgorithm>, DesignError> {
         Ok(match &self.params {
             AlgorithmParams::Classical(p) => classical::build(*p, dt_s),
             AlgorithmParams::Optimal(p) => Box::new(Optimal::new(*p, dt_s)?),
@@ -288,7 +382,7 @@ mod tests {
         let all = parse_list("all").unwrap();
         assert_eq!(
             all.iter().map(|s| s.label.as_str()).collect::<Vec<_>>(),
-            BUILT_IN_NAMES
+            Algorithm::ALL.map(Algorithm::name)
         );
         match &built_in("classical-3rd").unwrap().params {
             AlgorithmParams::Classical(p) => assert_eq!(p.hp_order, Some(3)),

@@ -7,6 +7,7 @@
 //! threshold, platform below) and the lag that maximises the cross-correlation. Workspace use
 //! comes from the leg lengths. Pure: rows in, numbers out.
 
+pub mod compare;
 pub mod perception;
 pub mod plots;
 pub mod report;
@@ -14,8 +15,8 @@ pub mod signals;
 
 use crate::cueing::vestibular::{CanalParams, OtolithParams};
 use crate::frames::STANDARD_GRAVITY_MPS2;
+use crate::pipeline::Row;
 use crate::platform::Rig;
-use crate::scenario::Row;
 use serde::Serialize;
 
 /// Perception thresholds (reference sheet §4.3, Reid & Nahon design values, [R]).

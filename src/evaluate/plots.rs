@@ -4,10 +4,11 @@
 use super::perception;
 use crate::cueing::vestibular::{CanalParams, OtolithParams};
 use crate::frames::STANDARD_GRAVITY_MPS2;
+use crate::outdir::OutDir;
+use crate::pipeline::{LaneLog, Row};
 use crate::platform::Rig;
-use crate::scenario::{Lane, Row};
 use plotters::prelude::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// One line of a chart.
 pub struct Trace {
@@ -133,7 +134,11 @@ fn series(rows: &[Row], f: impl Fn(&Row) -> f64) -> Vec<(f64, f64)> {
 }
 
 /// Every plot of a comparison into `dir`; returns (file name, caption) pairs.
-pub fn write_all(dir: &Path, lanes: &[Lane], rig: &Rig) -> Result<Vec<(String, String)>, String> {
+pub fn write_all(
+    out: &mut OutDir,
+    lanes: &[LaneLog],
+    rig: &Rig,
+) -> Result<Vec<(String, String)>, String> {
     let mut written = Vec::new();
     let Some(first) = lanes.first() else {
         return Ok(written);
@@ -145,7 +150,7 @@ pub fn write_all(dir: &Path, lanes: &[Lane], rig: &Rig) -> Result<Vec<(String, S
                      traces: Vec<Trace>,
                      hlines: &[(f64, &str)]|
      -> Result<(), String> {
-        let path: PathBuf = dir.join(&file);
+        let path = out.stage(&file).map_err(|e| e.to_string())?;
         line_chart(&path, &caption, y, &traces, hlines)?;
         written.push((file, caption));
         Ok(())

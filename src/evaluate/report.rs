@@ -6,11 +6,20 @@ use std::fmt::Write as _;
 
 /// One compared algorithm.
 pub struct Entry {
+    /// The lane's label.
     pub label: String,
+    /// Its base algorithm.
     pub algorithm: String,
+    /// Its full parameters.
     pub parameters: serde_json::Value,
+    /// Rows the metrics were computed from.
+    pub rows: usize,
+    /// The metrics.
     pub metrics: Metrics,
 }
+
+/// Fewest rows a lane needs to be scored and ranked.
+pub const MIN_ROWS: usize = 10;
 
 const AXES: [&str; 6] = ["f_x", "f_y", "f_z", "p", "q", "r"];
 
@@ -87,9 +96,14 @@ pub fn metrics_csv(entries: &[Entry]) -> String {
 type MetricKey = Box<dyn Fn(&Metrics) -> f64>;
 
 /// The best entry by a key (lower is better unless `higher`).
-fn best(entries: &[Entry], key: impl Fn(&Metrics) -> f64, higher: bool) -> Option<&Entry> {
+fn best<'a>(
+    entries: &[&'a Entry],
+    key: impl Fn(&Metrics) -> f64,
+    higher: bool,
+) -> Option<&'a Entry> {
     entries
         .iter()
+        .copied()
         .filter(|e| key(&e.metrics).is_finite())
         .min_by(|a, b| {
             let (x, y) = (key(&a.metrics), key(&b.metrics));
@@ -102,6 +116,8 @@ fn best(entries: &[Entry], key: impl Fn(&Metrics) -> f64, higher: bool) -> Optio
 }
 
 /// `report.md`: what was compared, the ranking, the best algorithm per metric, parameters.
+/// `ended_early` (how a flight that stopped before its input's end ended) is said at the top;
+/// lanes with fewer than [`MIN_ROWS`] rows are not ranked.
 pub fn report_md(
     title: &str,
     source: &str,
@@ -109,9 +125,26 @@ pub fn report_md(
     entries: &[Entry],
     images: &[(String, String)],
     notes: &[String],
+    ended_early: Option<&str>,
 ) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Washout comparison: {title}\n");
+    if let Some(why) = ended_early {
+        let _ = writeln!(
+            s,
+            "> **The flight ended early**: {why}. Every metric below covers only the flight up to then, not the whole input.\n"
+        );
+    }
+    let (scored, unscored): (Vec<&Entry>, Vec<&Entry>) =
+        entries.iter().partition(|e| e.rows >= MIN_ROWS);
+    for e in &unscored {
+        let _ = writeln!(
+            s,
+            "> **`{}` is not ranked**: it has {} rows (at least {MIN_ROWS} are needed to score it).\n",
+            e.label, e.rows
+        );
+    }
+    let entries: Vec<&Entry> = scored;
     let _ = writeln!(
         s,
         "Motion: {source}. Platform: {rig_name}. Every algorithm ran on the identical motion.\n"
@@ -120,7 +153,7 @@ pub fn report_md(
         s,
         "Perceived signals: aircraft and platform specific force (z as the departure from 1 g) and angular rate through the same otolith (Young & Meiry) and semicircular-canal models; errors are platform minus aircraft. Score = Σ RMS perceived force error (m/s²) + Σ RMS perceived rate error (deg/s); lower is better.\n"
     );
-    let mut ranked: Vec<&Entry> = entries.iter().collect();
+    let mut ranked: Vec<&Entry> = entries.clone();
     ranked.sort_by(|a, b| {
         a.metrics
             .perceived_error_score()
@@ -232,7 +265,7 @@ pub fn report_md(
         ),
     ];
     for (name, key, higher) in rows {
-        if let Some(e) = best(entries, key, higher) {
+        if let Some(e) = best(&entries, key, higher) {
             let _ = writeln!(s, "- {name}: **{}**", e.label);
         }
     }
@@ -246,7 +279,7 @@ pub fn report_md(
         let _ = writeln!(s, "> {n}\n");
     }
     let _ = writeln!(s, "\n## Parameters\n");
-    for e in entries {
+    for e in entries.iter().chain(&unscored) {
         let _ = writeln!(
             s,
             "### {} (base algorithm `{}`)\n\n```json\n{}\n```\n",

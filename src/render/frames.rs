@@ -1,13 +1,15 @@
 //! Headless frames: `DIR/frames/<label>/frame_NNNNN.png` for each algorithm and
 //! `DIR/frames/side_by_side_NNNNN.png` with one labelled rig per algorithm at the same
-//! instant; `DIR/frames/frames.csv` gives each frame's simulation time. Written under
-//! `frames.partial/` and renamed when complete.
+//! instant; `DIR/frames/frames.csv` gives each frame's simulation time. Written under a
+//! unique temporary folder and renamed when complete. Also the side-by-side strips at key
+//! instants that `compare` puts in its report.
 
 use super::camera::OrbitCamera;
 use super::offscreen::{Frame, Offscreen, RenderError};
 use super::scene::{self, RigState};
+use crate::outdir::OutDir;
+use crate::pipeline::{LaneLog, Row};
 use crate::platform::Rig;
-use crate::scenario::{Lane, Row};
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
 use image::{ImageEncoder, Rgba, RgbaImage};
 use std::path::{Path, PathBuf};
@@ -131,7 +133,10 @@ pub enum FramesError {
 }
 
 /// Frame times from 0 to the end of the shortest lane, at `fps`.
-pub fn frame_times(lanes: &[Lane], fps: f64) -> Vec<f64> {
+pub fn frame_times(lanes: &[LaneLog], fps: f64) -> Vec<f64> {
+    if lanes.iter().any(|l| l.rows.is_empty()) {
+        return Vec::new();
+    }
     let end = lanes
         .iter()
         .filter_map(|l| l.rows.last())
@@ -157,17 +162,18 @@ pub fn row_at(rows: &[Row], t_s: f64) -> &Row {
 /// Render every frame; returns the frames folder.
 pub fn write_frames(
     dir: &Path,
-    lanes: &[Lane],
+    lanes: &[LaneLog],
     rig: &Rig,
     settings: &FrameSettings,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<PathBuf, FramesError> {
     let io = |e: std::io::Error, p: &Path| FramesError::Io(format!("{}: {e}", p.display()));
-    let partial = dir.join("frames.partial");
+    let temp = tempfile::Builder::new()
+        .prefix(".washout-frames-")
+        .tempdir_in(dir)
+        .map_err(|e| io(e, dir))?;
+    let partial = temp.path().to_path_buf();
     let done = dir.join("frames");
-    if partial.exists() {
-        std::fs::remove_dir_all(&partial).map_err(|e| io(e, &partial))?;
-    }
     for lane in lanes {
         let d = partial.join(&lane.spec.label);
         std::fs::create_dir_all(&d).map_err(|e| io(e, &d))?;
@@ -205,6 +211,50 @@ pub fn write_frames(
     if done.exists() {
         std::fs::remove_dir_all(&done).map_err(|e| io(e, &done))?;
     }
-    std::fs::rename(&partial, &done).map_err(|e| io(e, &done))?;
+    std::fs::rename(temp.keep(), &done).map_err(|e| io(e, &done))?;
     Ok(done)
+}
+
+/// Side-by-side rig frames at key instants (`key_t<seconds>.png`, staged in `out`; four
+/// evenly spaced instants when `times` is empty); returns (file, caption) pairs.
+pub fn key_instant_strips(
+    out: &mut OutDir,
+    lanes: &[LaneLog],
+    rig: &Rig,
+    times: &[f64],
+) -> Result<Vec<(String, String)>, String> {
+    if lanes.iter().any(|l| l.rows.is_empty()) {
+        return Ok(Vec::new());
+    }
+    let end = lanes
+        .iter()
+        .filter_map(|l| l.rows.last())
+        .map(|r| r.t_s)
+        .fold(f64::INFINITY, f64::min);
+    if !end.is_finite() {
+        return Ok(Vec::new());
+    }
+    let mut times: Vec<f64> = times.iter().copied().filter(|t| *t <= end).collect();
+    if times.is_empty() {
+        times = (1..=4).map(|k| end * k as f64 / 5.0).collect();
+    }
+    times.dedup_by(|a, b| (*a - *b).abs() < 0.05);
+    let mut offscreen = Offscreen::new(480, 300).map_err(|e| e.to_string())?;
+    let camera = OrbitCamera::default();
+    let mut written = Vec::new();
+    for t in times {
+        let mut frames = Vec::new();
+        for lane in lanes {
+            let items = scene::build(rig, &rig_state(row_at(&lane.rows, t)));
+            let frame = offscreen
+                .render(&items, &camera)
+                .map_err(|e| e.to_string())?;
+            frames.push((lane.spec.label.clone(), frame));
+        }
+        let file = format!("key_t{t:05.1}.png");
+        let path = out.stage(&file).map_err(|e| e.to_string())?;
+        write_png(&path, &side_by_side(&frames, t))?;
+        written.push((file, format!("rigs at t = {t:.1} s")));
+    }
+    Ok(written)
 }

@@ -1,9 +1,7 @@
-//! Scenarios, the headless runner, recorded-motion replay and the recorder.
+//! Scenario files, recorded-motion files and the recorder of a flight's outputs.
 
 pub mod recorder;
 pub mod replay;
-pub mod runner;
 pub mod script;
 
-pub use runner::{Lane, Rates, Row, RunResult, Termination, run_motion, run_scenario};
 pub use script::Scenario;

@@ -1,13 +1,12 @@
-//! Output files: `DIR/<label>.csv` per algorithm and `DIR/run.json`. Files are written
-//! under temporary names and renamed into place only when all of them are complete, so a
-//! failed run never leaves half-written results under the final names.
+//! Output files: `DIR/<label>.csv` per algorithm (one row per logged instant, the columns
+//! below) and `DIR/run.json` (rates, source, parameters, platform, termination, files),
+//! staged in an [`OutDir`] so that they appear together or not at all.
 
-use super::runner::{Rates, Row, RunResult, Termination};
 use crate::error::{Error, Result};
+use crate::outdir::{MANIFEST, OutDir};
+use crate::pipeline::{Rates, Row, RunResult};
 use crate::platform::Rig;
 use serde_json::json;
-use std::io::Write;
-use std::path::{Path, PathBuf};
 
 /// CSV columns, in order.
 pub const COLUMNS: &[&str] = &[
@@ -138,38 +137,40 @@ pub fn csv_text(rows: &[Row]) -> String {
 
 /// What `run.json` describes besides the lanes.
 pub struct RunInfo<'a> {
+    /// The command: `run`, `cue`, `compare`.
     pub mode: &'a str,
-    pub scenario: serde_json::Value,
-    pub aircraft: Option<&'a str>,
+    /// Simulation and log rates.
     pub rates: Rates,
+    /// The rig flown.
     pub rig: &'a Rig,
 }
 
-pub fn run_json(info: &RunInfo, result: &RunResult) -> serde_json::Value {
+/// `run.json` of a finished flight whose files are `files`.
+pub fn run_json(info: &RunInfo, result: &RunResult, files: &[String]) -> serde_json::Value {
     let rig = info.rig;
-    let termination = match result.termination {
-        Termination::Completed => json!({"status": "completed"}),
-        Termination::ReachedGround { t_s } => json!({"status": "reached_ground", "t_s": t_s,
-            "message": "the aircraft reached altitude 0 m; there is no ground model"}),
-        Termination::NonFinite { t_s } => json!({"status": "non_finite", "t_s": t_s}),
-    };
+    let mut termination =
+        json!({"status": result.termination.status(), "t_s": result.termination.t_s()});
+    if !result.termination.is_complete() {
+        termination["message"] = json!(result.termination.to_string());
+    }
+    let source = &result.source;
     json!({
         "mode": info.mode,
-        "scenario": info.scenario,
-        "aircraft": info.aircraft,
-        "trim": result.trim.map(|t| json!({
-            "throttle": t.controls.throttle, "elevator": t.controls.elevator,
-            "alpha_rad": t.state.velocity_body_mps.z.atan2(t.state.velocity_body_mps.x),
-        })),
+        "source": source,
+        "scenario": source.get("scenario").cloned().unwrap_or_else(|| json!({
+            "input": source.get("input"), "samples": source.get("samples")})),
+        "aircraft": source.get("aircraft"),
+        "trim": source.get("trim"),
         "rates": {"sim_hz": info.rates.sim_hz, "log_hz": info.rates.log_hz},
         "termination": termination,
         "columns": COLUMNS,
         "algorithms": result.lanes.iter().map(|l| json!({
             "label": l.spec.label,
             "algorithm": l.spec.algorithm,
-            "csv": format!("{}.csv", l.spec.label),
-            "parameters": l.cueing.algorithm().parameters(),
-            "limited_steps": l.limiter.limited_steps,
+            "csv": lane_file(&l.spec.label),
+            "rows": l.rows.len(),
+            "parameters": l.parameters,
+            "limited_steps": l.limited_steps,
         })).collect::<Vec<_>>(),
         "platform": {
             "name": rig.name,
@@ -182,39 +183,31 @@ pub fn run_json(info: &RunInfo, result: &RunResult) -> serde_json::Value {
             "leg_max_speed_mps": rig.leg_max_speed_mps,
             "pilot_head_m": [rig.pilot_head_m.x, rig.pilot_head_m.y, rig.pilot_head_m.z],
         },
+        "files": files,
     })
 }
 
-fn io_err(path: &Path, e: std::io::Error) -> Error {
-    Error::internal(format!("{}: {e}", path.display()))
+/// The CSV file of a lane.
+pub fn lane_file(label: &str) -> String {
+    format!("{label}.csv")
 }
 
-/// Write every lane's CSV and `run.json` into `dir`, atomically per file set.
-pub fn write_outputs(dir: &Path, info: &RunInfo, result: &RunResult) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
-    let mut files: Vec<(PathBuf, String)> = result
-        .lanes
-        .iter()
-        .map(|l| (dir.join(format!("{}.csv", l.spec.label)), csv_text(&l.rows)))
-        .collect();
-    let json = serde_json::to_string_pretty(&run_json(info, result))
+/// Stage every lane's CSV in `out`.
+pub fn stage_lanes(out: &mut OutDir, result: &RunResult) -> Result<()> {
+    for lane in &result.lanes {
+        out.write(
+            &lane_file(&lane.spec.label),
+            csv_text(&lane.rows).as_bytes(),
+        )?;
+    }
+    Ok(())
+}
+
+/// Stage `run.json`, listing every file staged or kept so far and itself.
+pub fn stage_manifest(out: &mut OutDir, info: &RunInfo, result: &RunResult) -> Result<()> {
+    let mut files = out.names();
+    files.push(MANIFEST.to_string());
+    let json = serde_json::to_string_pretty(&run_json(info, result, &files))
         .map_err(|e| Error::internal(e.to_string()))?;
-    files.push((dir.join("run.json"), json + "\n"));
-    let mut temps = Vec::new();
-    for (path, text) in &files {
-        let tmp = path.with_extension("partial");
-        let written = std::fs::File::create(&tmp).and_then(|mut f| f.write_all(text.as_bytes()));
-        if let Err(e) = written {
-            for t in &temps {
-                let _ = std::fs::remove_file(t);
-            }
-            let _ = std::fs::remove_file(&tmp);
-            return Err(io_err(&tmp, e));
-        }
-        temps.push(tmp);
-    }
-    for ((path, _), tmp) in files.iter().zip(&temps) {
-        std::fs::rename(tmp, path).map_err(|e| io_err(path, e))?;
-    }
-    Ok(files.into_iter().map(|(p, _)| p).collect())
+    out.write(MANIFEST, (json + "\n").as_bytes())
 }

@@ -1,7 +1,6 @@
 //! Recorded motion for `washout cue`: a CSV with columns
 //! `t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps` (any order, extra columns
-//! ignored), any sample rate, possibly uneven, resampled by linear interpolation onto the
-//! simulation step.
+//! ignored), any sample rate, possibly uneven; [`crate::pipeline::RecordedSource`] replays it.
 
 use crate::cueing::MotionSample;
 use crate::error::InputError;
@@ -76,46 +75,9 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
     Ok(out)
 }
 
-/// Linear interpolation onto `t₀ + k·dt` from the first to the last sample time.
-pub fn resample(samples: &[(f64, MotionSample)], dt_s: f64) -> Vec<(f64, MotionSample)> {
-    let t0 = samples[0].0;
-    let t_end = samples[samples.len() - 1].0;
-    let steps = ((t_end - t0) / dt_s).floor() as usize;
-    let mut out = Vec::with_capacity(steps + 1);
-    let mut j = 0;
-    for k in 0..=steps {
-        let t = t0 + k as f64 * dt_s;
-        while j + 2 < samples.len() && samples[j + 1].0 < t {
-            j += 1;
-        }
-        let (ta, a) = samples[j];
-        let (tb, b) = samples[j + 1];
-        let s = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
-        out.push((
-            t - t0,
-            MotionSample {
-                specific_force_mps2: a.specific_force_mps2
-                    + (b.specific_force_mps2 - a.specific_force_mps2) * s,
-                rates_radps: a.rates_radps + (b.rates_radps - a.rates_radps) * s,
-            },
-        ));
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn uneven_samples_are_interpolated() {
-        let text = "t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n0,0,0,-9.8,0,0,0\n0.3,3,0,-9.8,0,0.3,0\n1.0,3,0,-9.8,0,0,0\n";
-        let s = parse("m.csv", text).unwrap();
-        let r = resample(&s, 0.1);
-        assert_eq!(r.len(), 11);
-        assert!((r[1].1.specific_force_mps2.x - 1.0).abs() < 1e-12);
-        assert!((r[5].1.rates_radps.y - 0.3 * 5.0 / 7.0).abs() < 1e-12);
-    }
 
     #[test]
     fn bad_rows_name_line_and_column() {

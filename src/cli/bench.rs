@@ -1,0 +1,67 @@
+//! `washout bench`: steps per second of each stage and of the whole pipeline, and with
+//! `--render` offscreen frame times.
+
+use std::process::ExitCode;
+use washout::error::{Error, InputError, Result};
+
+fn parse_seconds(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 3600.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a number of seconds in (0, 3600]")),
+    }
+}
+
+/// Arguments of `bench`.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+    /// Seconds spent measuring each item.
+    #[arg(long, default_value = "1", value_parser = parse_seconds)]
+    seconds: f64,
+    /// Also time offscreen rendering of 1280×720 frames (needs a graphics adapter).
+    #[arg(long)]
+    render: bool,
+}
+
+pub fn bench(args: BenchArgs) -> Result<ExitCode> {
+    if args.render && !cfg!(feature = "gui") {
+        return Err(InputError::new(
+            "--render",
+            "this build has no renderer (built without the `gui` feature)",
+        )
+        .into());
+    }
+    #[allow(unused_mut)]
+    let mut report = washout::bench::run(args.seconds)?;
+    #[cfg(feature = "gui")]
+    if args.render {
+        report.render_1280x720 = vec![
+            washout::bench::render(200, 1)?,
+            washout::bench::render(200, 4)?,
+        ];
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).map_err(|e| Error::internal(e.to_string()))?
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("whole pipeline (c172 at 1000 Hz + algorithm + limiter + IK + felt motion), steps/s:");
+    for (k, v) in &report.pipeline_steps_per_s {
+        println!("  {k:<18} {v:>14.0}");
+    }
+    println!("stages, steps/s:");
+    for (k, v) in &report.stage_steps_per_s {
+        println!("  {k:<18} {v:>14.0}");
+    }
+    for r in &report.render_1280x720 {
+        println!(
+            "offscreen render + read-back, 1280x720, {}x MSAA on {}: median {:.2} ms, p90 {:.2} ms ({} frames)",
+            r.msaa_samples, r.adapter, r.median_ms, r.p90_ms, r.frames
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

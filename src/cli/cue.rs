@@ -1,0 +1,58 @@
+//! `washout cue --input FILE.csv`: recorded motion through every algorithm.
+
+use super::args::{CueingArgs, OutArgs, PlatformArgs, RateArgs};
+use super::output::{finish, report_files};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use washout::cueing::parse_list;
+use washout::error::{InputError, Result};
+use washout::outdir::OutDir;
+use washout::pipeline::{RecordedSource, fly};
+use washout::platform::Rig;
+use washout::scenario::recorder::{self, RunInfo};
+use washout::scenario::replay;
+
+/// Arguments of `cue`.
+#[derive(clap::Args)]
+pub struct CueArgs {
+    /// Recorded motion: CSV with t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps.
+    #[arg(long)]
+    input: PathBuf,
+    #[command(flatten)]
+    cueing: CueingArgs,
+    #[command(flatten)]
+    platform: PlatformArgs,
+    #[command(flatten)]
+    out: OutArgs,
+    #[command(flatten)]
+    rates: RateArgs,
+}
+
+/// Read and parse a recording; errors name the file, line and column.
+pub fn load_recording(path: &std::path::Path) -> std::result::Result<RecordedSource, InputError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::new(&name, format!("cannot read: {e}")))?;
+    Ok(RecordedSource::new(
+        name.as_str(),
+        replay::parse(&name, &text)?,
+    ))
+}
+
+pub fn cue(args: CueArgs) -> Result<ExitCode> {
+    let rates = args.rates.rates()?;
+    let source = load_recording(&args.input)?;
+    let rig = Rig::load(&args.platform.platform)?;
+    let specs = parse_list(&args.cueing.cueing)?;
+    let mut out = OutDir::prepare(&args.out.out, "--out")?;
+    let result = fly(source, &rig, &specs, rates)?;
+    recorder::stage_lanes(&mut out, &result)?;
+    let info = RunInfo {
+        mode: "cue",
+        rates,
+        rig: &rig,
+    };
+    recorder::stage_manifest(&mut out, &info, &result)?;
+    report_files(&out.commit()?);
+    Ok(finish(&result.termination))
+}

@@ -1,0 +1,57 @@
+//! `washout run SCENARIO`: fly a scenario through every algorithm; lane CSVs, run.json and,
+//! with `--render`, frames.
+
+use super::args::{AircraftArgs, CueingArgs, OutArgs, PlatformArgs, RateArgs, RenderArgs};
+use super::output::{finish, report_files};
+use std::process::ExitCode;
+use washout::aircraft::AircraftModel;
+use washout::cueing::parse_list;
+use washout::error::Result;
+use washout::outdir::OutDir;
+use washout::pipeline::{AircraftSource, fly};
+use washout::platform::Rig;
+use washout::scenario::Scenario;
+use washout::scenario::recorder::{self, RunInfo};
+
+/// Arguments of `run`.
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// Built-in scenario (throttle-step, descent, roll-turn, pull-up) or a scenario file.
+    scenario: String,
+    #[command(flatten)]
+    cueing: CueingArgs,
+    #[command(flatten)]
+    aircraft: AircraftArgs,
+    #[command(flatten)]
+    platform: PlatformArgs,
+    #[command(flatten)]
+    out: OutArgs,
+    #[command(flatten)]
+    rates: RateArgs,
+    #[command(flatten)]
+    render: RenderArgs,
+}
+
+pub fn run(args: RunArgs) -> Result<ExitCode> {
+    let rates = args.rates.rates()?;
+    let scenario = Scenario::load(&args.scenario)?;
+    let model = AircraftModel::load(&args.aircraft.aircraft)?;
+    let rig = Rig::load(&args.platform.platform)?;
+    let specs = parse_list(&args.cueing.cueing)?;
+    super::frames::check(&args.render)?;
+    let mut out = OutDir::prepare(&args.out.out, "--out")?;
+    let source = AircraftSource::scripted(&model, &scenario, rates.dt_s())?;
+    let result = fly(source, &rig, &specs, rates)?;
+    recorder::stage_lanes(&mut out, &result)?;
+    if args.render.render {
+        super::frames::render(&mut out, &result, &rig, &args.render)?;
+    }
+    let info = RunInfo {
+        mode: "run",
+        rates,
+        rig: &rig,
+    };
+    recorder::stage_manifest(&mut out, &info, &result)?;
+    report_files(&out.commit()?);
+    Ok(finish(&result.termination))
+}

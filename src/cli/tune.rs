@@ -1,0 +1,159 @@
+//! `washout tune`: search an algorithm's parameters for a rig and write a preset.
+
+use super::args::{AircraftArgs, PlatformArgs};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use washout::aircraft::AircraftModel;
+use washout::cueing::parse_list;
+use washout::error::{Error, InputError, Result};
+use washout::pipeline::Rates;
+use washout::platform::Rig;
+use washout::tune;
+
+/// Arguments of `tune`.
+#[derive(clap::Args)]
+pub struct TuneArgs {
+    /// Base algorithm (classical, classical-3rd, deadzone) or a parameter file.
+    #[arg(long, default_value = "classical")]
+    cueing: String,
+    #[command(flatten)]
+    platform: PlatformArgs,
+    #[command(flatten)]
+    aircraft: AircraftArgs,
+    /// Scenarios to tune on (comma-separated names or files).
+    #[arg(long, default_value = "throttle-step,roll-turn,descent")]
+    scenarios: String,
+    /// Scenarios only reported, not tuned on.
+    #[arg(long, default_value = "pull-up")]
+    holdout: String,
+    /// Where to write the preset.
+    #[arg(long, default_value = "preset.toml")]
+    out: PathBuf,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Optimiser starts run in parallel (the first at the current parameters), 1…16.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=16))]
+    starts: u64,
+    /// Nelder–Mead iterations per start, 1…10000.
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    iterations: u64,
+    /// Simulation rate (Hz).
+    #[arg(long, default_value_t = 1000.0)]
+    rate: f64,
+}
+
+fn split(list: &str) -> Vec<String> {
+    list.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(String::from)
+        .collect()
+}
+
+/// `--out` must be a file path whose folder exists and is writable: checked before the search.
+fn check_out(out: &Path) -> std::result::Result<(), InputError> {
+    let place = format!("--out {}", out.display());
+    if out.is_dir() {
+        return Err(InputError::new(
+            place,
+            "is a folder; give the preset's file name",
+        ));
+    }
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    tempfile::Builder::new()
+        .prefix(".washout-probe-")
+        .tempfile_in(parent)
+        .map(|_| ())
+        .map_err(|e| InputError::new(place, format!("cannot write there: {e}")))
+}
+
+pub fn tune(args: TuneArgs) -> Result<ExitCode> {
+    let rates = Rates::new(args.rate, 100.0)?;
+    let rig = Rig::load(&args.platform.platform)?;
+    let model = AircraftModel::load(&args.aircraft.aircraft)?;
+    let specs = parse_list(&args.cueing)?;
+    let [base] = specs.as_slice() else {
+        return Err(InputError::new("--cueing", "tune one algorithm at a time").into());
+    };
+    tune::check_tunable(base)?;
+    let (tune_names, holdout_names) = (split(&args.scenarios), split(&args.holdout));
+    if tune_names.is_empty() {
+        return Err(InputError::new("--scenarios", "at least one scenario").into());
+    }
+    check_out(&args.out)?;
+    eprintln!(
+        "flying {} scenario(s) once…",
+        tune_names.len() + holdout_names.len()
+    );
+    let motions = tune::capture(&tune_names, &model, &rig, rates)?;
+    let holdouts = tune::capture(&holdout_names, &model, &rig, rates)?;
+    let bar = indicatif::ProgressBar::new(args.starts * (args.iterations + 12));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("tuning {bar:40} {pos} evaluations, {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let progress = |n: usize| bar.set_position(n as u64);
+    let started = std::time::Instant::now();
+    let search = tune::Search {
+        seed: args.seed,
+        starts: args.starts as usize,
+        iterations: args.iterations,
+    };
+    let tuned = tune::tune(base, &motions, &rig, rates, search, &progress)?;
+    bar.finish_and_clear();
+    let label = args
+        .out
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("preset")
+        .to_string();
+    let preset = tune::preset_toml(&tuned.spec, &label)?;
+    write_atomically(&args.out, preset.as_bytes())?;
+    println!(
+        "tuned `{}` in {:.1} s ({} evaluations, seed {}); cost {:.4} → {:.4}",
+        base.label,
+        started.elapsed().as_secs_f64(),
+        tuned.evaluations,
+        args.seed,
+        tuned.cost_before,
+        tuned.cost_after
+    );
+    println!(
+        "| scenario | role | score before | score after | limited before (s) | limited after (s) | min margin after (mm) |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for (set, role) in [(&motions, "tuned on"), (&holdouts, "held out")] {
+        let before = tune::score(base, set, &rig, rates)?;
+        let after = tune::score(&tuned.spec, set, &rig, rates)?;
+        for (b, a) in before.iter().zip(&after) {
+            println!(
+                "| {} | {role} | {:.4} | {:.4} | {:.2} | {:.2} | {:.1} |",
+                b.scenario,
+                b.perceived_error_score,
+                a.perceived_error_score,
+                b.limited_s,
+                a.limited_s,
+                a.min_margin_m * 1e3
+            );
+        }
+    }
+    println!("wrote {}", args.out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Write `bytes` to `path` through a temporary file beside it.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write as _;
+    let io = |e: std::io::Error| Error::internal(format!("{}: {e}", path.display()));
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut file = tempfile::NamedTempFile::new_in(parent).map_err(io)?;
+    file.write_all(bytes).map_err(io)?;
+    file.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}

@@ -1,0 +1,241 @@
+//! The one step loop: a motion source feeds every lane at the fixed step; the flight ends
+//! with a typed [`Termination`].
+
+use super::lane::Lane;
+use super::rates::Rates;
+use super::source::{MotionSource, SourceEnd, SourceSample};
+use super::{Row, Termination};
+use crate::cueing::AlgorithmSpec;
+use crate::error::Result;
+use crate::platform::Rig;
+
+/// What one step produced.
+#[derive(Debug, Clone, Copy)]
+pub struct Step<'a> {
+    /// Flight time of the step (s).
+    pub t_s: f64,
+    /// The source's motion at that time.
+    pub sample: &'a SourceSample,
+    /// One row per lane, in lane order.
+    pub rows: &'a [Row],
+}
+
+/// A flight: a motion source, the rig, and one lane per algorithm.
+pub struct Flight<S: MotionSource> {
+    source: S,
+    rig: Rig,
+    lanes: Vec<Lane>,
+    dt_s: f64,
+    step_index: u64,
+    last: Option<SourceSample>,
+    rows: Vec<Row>,
+    ended: Option<Termination>,
+}
+
+impl<S: MotionSource> Flight<S> {
+    /// A flight of `source` through one lane per spec at step `dt_s`.
+    pub fn new(source: S, rig: Rig, specs: &[AlgorithmSpec], dt_s: f64) -> Result<Self> {
+        let lanes = specs
+            .iter()
+            .map(|s| Lane::new(s.clone(), &rig, dt_s))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Flight {
+            source,
+            rig,
+            rows: Vec::with_capacity(lanes.len()),
+            lanes,
+            dt_s,
+            step_index: 0,
+            last: None,
+            ended: None,
+        })
+    }
+
+    /// Advance one step: the first puts every lane at rest for the source's first motion.
+    /// After the flight has ended, every call returns the same termination.
+    pub fn step(&mut self) -> std::result::Result<Step<'_>, Termination> {
+        if let Some(end) = &self.ended {
+            return Err(end.clone());
+        }
+        let t_s = self.t_s();
+        let sample = match self.source.next(t_s, self.dt_s) {
+            Ok(sample) => sample,
+            Err(end) => {
+                let termination = Termination::from_source(end, t_s);
+                self.ended = Some(termination.clone());
+                return Err(termination);
+            }
+        };
+        self.rows.clear();
+        let first = self.step_index == 0;
+        for lane in &mut self.lanes {
+            self.rows.push(if first {
+                lane.reset(&self.rig, t_s, &sample.motion, sample.aircraft)
+            } else {
+                lane.step(&self.rig, t_s, &sample.motion, sample.aircraft)
+            });
+        }
+        self.step_index += 1;
+        let sample = self.last.insert(sample);
+        Ok(Step {
+            t_s,
+            sample,
+            rows: &self.rows,
+        })
+    }
+
+    /// Flight time of the next step (s).
+    pub fn t_s(&self) -> f64 {
+        self.step_index as f64 * self.dt_s
+    }
+
+    /// Simulation step (s).
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// Steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.step_index
+    }
+
+    /// How the flight ended, once it has.
+    pub fn ended(&self) -> Option<&Termination> {
+        self.ended.as_ref()
+    }
+
+    /// The source's last motion.
+    pub fn last_sample(&self) -> Option<&SourceSample> {
+        self.last.as_ref()
+    }
+
+    /// The rows of the last step, one per lane.
+    pub fn last_rows(&self) -> &[Row] {
+        &self.rows
+    }
+
+    /// The motion source.
+    pub fn source(&self) -> &S {
+        &self.source
+    }
+
+    /// The motion source, to change its inputs (the pilot's controls, a script).
+    pub fn source_mut(&mut self) -> &mut S {
+        &mut self.source
+    }
+
+    /// The rig every lane drives.
+    pub fn rig(&self) -> &Rig {
+        &self.rig
+    }
+
+    /// The lanes, in order.
+    pub fn lanes(&self) -> &[Lane] {
+        &self.lanes
+    }
+
+    /// Add a lane; mid-flight it starts at rest for the last motion and its row there is
+    /// returned (before the first step it starts with the others).
+    pub fn add_lane(&mut self, spec: AlgorithmSpec) -> Result<Option<Row>> {
+        let mut lane = Lane::new(spec, &self.rig, self.dt_s)?;
+        let row = self.last.map(|s| {
+            let t_s = (self.step_index.saturating_sub(1)) as f64 * self.dt_s;
+            lane.reset(&self.rig, t_s, &s.motion, s.aircraft)
+        });
+        self.lanes.push(lane);
+        Ok(row)
+    }
+
+    /// Remove lane `index` (no effect when out of range).
+    pub fn remove_lane(&mut self, index: usize) {
+        if index < self.lanes.len() {
+            self.lanes.remove(index);
+        }
+    }
+
+    /// Switch lane `index` to another algorithm or parameter set, without a jump.
+    pub fn switch_lane(&mut self, index: usize, spec: AlgorithmSpec) -> Result<()> {
+        match self.lanes.get_mut(index) {
+            Some(lane) => lane.switch_to(spec),
+            None => Ok(()),
+        }
+    }
+
+    /// Fly to the end, keeping every `decimation`-th step's rows (the first included).
+    pub fn run_to_end(mut self, decimation: usize) -> RunResult {
+        let every = decimation.max(1) as u64;
+        let mut logs: Vec<Vec<Row>> = vec![Vec::new(); self.lanes.len()];
+        let termination = loop {
+            let keep = self.step_index.is_multiple_of(every);
+            match self.step() {
+                Ok(step) if keep => {
+                    for (log, row) in logs.iter_mut().zip(step.rows) {
+                        log.push(*row);
+                    }
+                }
+                Ok(_) => {}
+                Err(end) => break end,
+            }
+        };
+        RunResult {
+            source: self.source.describe(),
+            lanes: self
+                .lanes
+                .iter()
+                .zip(logs)
+                .map(|(lane, rows)| LaneLog {
+                    spec: lane.spec().clone(),
+                    parameters: lane.parameters(),
+                    limited_steps: lane.limited_steps(),
+                    rows,
+                })
+                .collect(),
+            termination,
+        }
+    }
+}
+
+/// A lane's logged rows and what `run.json` says of it.
+#[derive(Debug, Clone)]
+pub struct LaneLog {
+    /// The algorithm.
+    pub spec: AlgorithmSpec,
+    /// Its full parameters.
+    pub parameters: serde_json::Value,
+    /// Steps at which the workspace limiter acted.
+    pub limited_steps: u64,
+    /// Rows at the log rate.
+    pub rows: Vec<Row>,
+}
+
+/// A finished flight: one log per lane, how it ended, and what its source was.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// One per algorithm, in order.
+    pub lanes: Vec<LaneLog>,
+    /// How the flight ended.
+    pub termination: Termination,
+    /// The source's description (for `run.json`).
+    pub source: serde_json::Value,
+}
+
+/// Fly `source` through `specs` on `rig` at `rates` to the end.
+pub fn fly<S: MotionSource>(
+    source: S,
+    rig: &Rig,
+    specs: &[AlgorithmSpec],
+    rates: Rates,
+) -> Result<RunResult> {
+    Ok(Flight::new(source, rig.clone(), specs, rates.dt_s())?.run_to_end(rates.decimation()))
+}
+
+impl Termination {
+    fn from_source(end: SourceEnd, t_s: f64) -> Termination {
+        match end {
+            SourceEnd::EndOfInput => Termination::EndOfInput { t_s },
+            SourceEnd::ReachedGround => Termination::ReachedGround { t_s },
+            SourceEnd::Diverged(why) => Termination::Diverged { t_s, why },
+            SourceEnd::Lost(why) => Termination::SourceLost { t_s, why },
+        }
+    }
+}

@@ -1,0 +1,114 @@
+//! One algorithm's chain: cueing → workspace limiter → inverse kinematics → felt motion.
+
+use super::{AircraftRecord, Row};
+use crate::cueing::{AlgorithmSpec, CueOutput, MotionSample, SwitchableCueing};
+use crate::error::{Error, InputError, Result};
+use crate::frames::Pose;
+use crate::platform::{FeltMotion, FeltMotionTracker, Limited, Rig, WorkspaceLimiter};
+
+/// One algorithm's chain, stepped at the flight's fixed rate.
+pub struct Lane {
+    spec: AlgorithmSpec,
+    cueing: SwitchableCueing,
+    limiter: WorkspaceLimiter,
+    felt: FeltMotionTracker,
+    dt_s: f64,
+}
+
+impl Lane {
+    /// Design the algorithm for step `dt_s`; a design failure is bad input naming the lane.
+    pub fn new(spec: AlgorithmSpec, rig: &Rig, dt_s: f64) -> Result<Lane> {
+        let algorithm = spec.build(dt_s).map_err(|e| {
+            Error::from(InputError::new(
+                format!("--cueing {}", spec.label),
+                format!("cannot design `{}`: {e}", spec.label),
+            ))
+        })?;
+        Ok(Lane {
+            spec,
+            cueing: SwitchableCueing::new(algorithm, dt_s),
+            limiter: WorkspaceLimiter::new(rig, &Pose::NEUTRAL, dt_s),
+            felt: FeltMotionTracker::new(rig, &Pose::NEUTRAL, dt_s),
+            dt_s,
+        })
+    }
+
+    /// What this lane runs.
+    pub fn spec(&self) -> &AlgorithmSpec {
+        &self.spec
+    }
+
+    /// The algorithm's full parameters, for `run.json`.
+    pub fn parameters(&self) -> serde_json::Value {
+        self.cueing.algorithm().parameters()
+    }
+
+    /// Steps at which the workspace limiter acted.
+    pub fn limited_steps(&self) -> u64 {
+        self.limiter.limited_steps
+    }
+
+    /// Put every stage at rest for `sample` (the first instant of a flight, or a lane added
+    /// mid-flight); returns the row there.
+    pub fn reset(
+        &mut self,
+        rig: &Rig,
+        t_s: f64,
+        sample: &MotionSample,
+        aircraft: Option<AircraftRecord>,
+    ) -> Row {
+        let cue = self.cueing.reset(sample);
+        let limited = self.limiter.reset(rig, &cue.pose);
+        self.felt = FeltMotionTracker::new(rig, &limited.pose, self.dt_s);
+        let felt = self.felt.at_rest();
+        row(t_s, sample, aircraft, &cue, &limited, felt)
+    }
+
+    /// Advance one step with the new input.
+    #[inline]
+    pub fn step(
+        &mut self,
+        rig: &Rig,
+        t_s: f64,
+        sample: &MotionSample,
+        aircraft: Option<AircraftRecord>,
+    ) -> Row {
+        let cue = self.cueing.step(sample);
+        let limited = self.limiter.apply(rig, &cue.pose);
+        let felt = self.felt.step(rig, &limited.pose);
+        row(t_s, sample, aircraft, &cue, &limited, felt)
+    }
+
+    /// Switch to another algorithm or parameter set mid-flight, without a jump.
+    pub fn switch_to(&mut self, spec: AlgorithmSpec) -> Result<()> {
+        let algorithm = spec.build(self.dt_s).map_err(|e| {
+            Error::from(InputError::new(
+                format!("--cueing {}", spec.label),
+                format!("cannot design `{}`: {e}", spec.label),
+            ))
+        })?;
+        self.cueing.switch_to(algorithm);
+        self.spec = spec;
+        Ok(())
+    }
+}
+
+fn row(
+    t_s: f64,
+    sample: &MotionSample,
+    aircraft: Option<AircraftRecord>,
+    cue: &CueOutput,
+    limited: &Limited,
+    felt: FeltMotion,
+) -> Row {
+    Row {
+        t_s,
+        aircraft,
+        motion: *sample,
+        felt,
+        pose: limited.pose,
+        legs_m: limited.lengths_m,
+        limited: limited.limited,
+        channels: cue.channels,
+    }
+}

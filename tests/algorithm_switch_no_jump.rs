@@ -1,9 +1,10 @@
 //! Switching algorithm mid-run hands the platform over without a jump.
 
-use washout::aircraft::{Aircraft, AircraftModel, trim};
-use washout::cueing::{MotionSample, parse_list};
+use washout::aircraft::AircraftModel;
+use washout::cueing::parse_list;
+use washout::pipeline::{AircraftSource, Flight};
 use washout::platform::Rig;
-use washout::scenario::{Lane, Scenario};
+use washout::scenario::Scenario;
 
 #[test]
 fn switching_mid_manoeuvre_keeps_pose_and_rate_continuous() {
@@ -11,24 +12,16 @@ fn switching_mid_manoeuvre_keeps_pose_and_rate_continuous() {
     let model = AircraftModel::load("c172").unwrap();
     let rig = Rig::load("default").unwrap();
     let dt = 0.001;
-    let t0 = trim(&model, 50.0, 1000.0).unwrap();
-    let mut aircraft = Aircraft::new(model, t0.state);
     let specs = parse_list("classical,optimal,deadzone").unwrap();
-    let mut lane = Lane::new(specs[0].clone(), &rig, dt).unwrap();
+    let source = AircraftSource::scripted(&model, &scenario, dt).unwrap();
+    let mut flight = Flight::new(source, rig, &specs[..1], dt).unwrap();
     let switches = [(12_000usize, 1usize), (20_000, 2)];
     let mut poses = Vec::new();
     for k in 0..30_000 {
-        let t = k as f64 * dt;
-        let out = aircraft.step(&scenario.controls_at(t, &t0.controls), dt);
-        let sample = MotionSample {
-            specific_force_mps2: out.specific_force_pilot_mps2,
-            rates_radps: out.rates_body_radps,
-        };
         if let Some((_, idx)) = switches.iter().find(|(at, _)| *at == k) {
-            lane.cueing.switch_to(specs[*idx].build(dt).unwrap());
+            flight.switch_lane(0, specs[*idx].clone()).unwrap();
         }
-        lane.advance(&rig, t, &sample, None, k == 0, true);
-        poses.push(lane.rows.last().unwrap().pose.to_array());
+        poses.push(flight.step().unwrap().rows[0].pose.to_array());
     }
     for (at, _) in switches {
         // Largest per-step change in the 0.5 s before the switch vs. in the 20 ms after it.

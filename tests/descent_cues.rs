@@ -10,7 +10,7 @@ fn descent_pitches_nose_down_then_recovers_for_every_algorithm() {
     for lane in &result.lanes {
         let rows = &lane.rows;
         let name = &lane.spec.label;
-        let pitch = |r: &washout::scenario::Row| r.pose.pitch_rad;
+        let pitch = |r: &washout::pipeline::Row| r.pose.pitch_rad;
         let q_min = min_of(rows, 10.0, 12.0, |r| r.motion.rates_radps.y);
         assert!(
             q_min < -0.03,

@@ -10,9 +10,10 @@ fn no_leg_leaves_its_limits_in_any_scenario_or_algorithm() {
     let rig = Rig::load("default").unwrap();
     for scenario in ["throttle-step", "descent", "roll-turn", "pull-up"] {
         let result = run(scenario, "all", 1000.0);
-        assert_eq!(
-            result.termination,
-            washout::scenario::Termination::Completed
+        assert!(
+            result.termination.is_complete(),
+            "{scenario}: {}",
+            result.termination
         );
         for lane in &result.lanes {
             assert!(lane.rows.len() > 30_000);

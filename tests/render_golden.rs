@@ -1,6 +1,7 @@
 //! Offscreen renders of the rig at fixed poses match stored golden images within a
 //! tolerance, and the frames of a throttle-step run change over time (the platform visibly
 //! pitches nose-up after the step).
+#![cfg(feature = "gui")]
 
 mod common;
 use washout::frames::Pose;

@@ -6,8 +6,8 @@
 use nalgebra::Vector3;
 use washout::cueing::{MotionSample, parse_list};
 use washout::frames::STANDARD_GRAVITY_MPS2;
+use washout::pipeline::{Rates, RecordedSource, fly};
 use washout::platform::Rig;
-use washout::scenario::{Rates, run_motion};
 
 fn step_input(
     axis: usize,
@@ -40,7 +40,13 @@ fn third_order_deadzone_and_optimal_return_to_neutral() {
     let rates = Rates::new(1000.0, 1000.0).unwrap();
     for (axis, f_step) in [(0, 1.0), (1, -1.0), (2, 1.5)] {
         let input = step_input(axis, f_step, 1.0, 60.0, 0.001);
-        let result = run_motion(&input, &rig, &parse_list("all").unwrap(), rates).unwrap();
+        let result = fly(
+            RecordedSource::new("step", input),
+            &rig,
+            &parse_list("all").unwrap(),
+            rates,
+        )
+        .unwrap();
         for lane in &result.lanes {
             let last = lane.rows.last().unwrap();
             let displacement = [last.pose.x_m, last.pose.y_m, last.pose.z_m];
@@ -65,7 +71,7 @@ fn third_order_deadzone_and_optimal_return_to_neutral() {
                     }
                 }
             }
-            assert_eq!(lane.limiter.limited_steps, 0, "{name} axis {axis}");
+            assert_eq!(lane.limited_steps, 0, "{name} axis {axis}");
         }
         // Dead-zone: once the onset is over, the platform's acceleration stays under the
         // threshold (second differences of the logged displacement at the 1 kHz step).
@@ -99,8 +105,8 @@ fn third_order_deadzone_and_optimal_return_to_neutral() {
 fn tilt_coordination_settles_at_asin_of_scaled_force() {
     let rig = Rig::load("default").unwrap();
     let input = step_input(0, 1.0, 1.0, 30.0, 0.001);
-    let result = run_motion(
-        &input,
+    let result = fly(
+        RecordedSource::new("step", input),
         &rig,
         &parse_list("classical-3rd").unwrap(),
         Rates::new(1000.0, 100.0).unwrap(),
@@ -137,8 +143,8 @@ fn second_order_high_pass_step_response_matches_analytic() {
     // filter's alone. Tustin's half-sample offset is inside the tolerance.
     let rig = Rig::load("default").unwrap();
     let input = step_input(2, 1.0, 1.0, 4.0, 0.001);
-    let result = run_motion(
-        &input,
+    let result = fly(
+        RecordedSource::new("step", input),
         &rig,
         &parse_list("classical").unwrap(),
         Rates::new(1000.0, 1000.0).unwrap(),
@@ -170,8 +176,8 @@ fn third_order_peak_displacement_matches_reference() {
     // §7.2, ωₙ 4, ζ 1, ω_b 1 (our y/z default): peak displacement 0.0346 m per m/s².
     let rig = Rig::load("default").unwrap();
     let input = step_input(2, 1.0, 1.0, 10.0, 0.001);
-    let result = run_motion(
-        &input,
+    let result = fly(
+        RecordedSource::new("step", input),
         &rig,
         &parse_list("classical-3rd").unwrap(),
         Rates::new(1000.0, 1000.0).unwrap(),

@@ -11,8 +11,8 @@ fn throttle_step_pitches_nose_up_then_nose_down_for_every_algorithm() {
     for lane in &result.lanes {
         let rows = &lane.rows;
         let name = &lane.spec.label;
-        let fx = |r: &washout::scenario::Row| r.motion.specific_force_mps2.x;
-        let pitch = |r: &washout::scenario::Row| r.pose.pitch_rad;
+        let fx = |r: &washout::pipeline::Row| r.motion.specific_force_mps2.x;
+        let pitch = |r: &washout::pipeline::Row| r.pose.pitch_rad;
         let fx_before = at(rows, 9.9, fx);
         assert!(
             max_of(rows, 10.0, 18.0, fx) > fx_before + 0.5,

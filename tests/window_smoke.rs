@@ -1,6 +1,7 @@
 //! The interactive window under Xvfb: `washout fly --exit-after 5 --screenshot s.png` saves
 //! a screenshot that shows the rig and the live plots. Needs `xvfb-run` (`make deps`); skips
 //! loudly without it, and fails under `CI=true`.
+#![cfg(feature = "gui")]
 
 use std::process::Command;
 

@@ -27,6 +27,10 @@ pub const DIVERGED_RATE_RADPS: f64 = 50.0;
 pub const DIVERGED_AIRSPEED_MPS: f64 = 1000.0;
 /// Trimmed flight an aircraft must survive before it is accepted (s).
 pub const PREFLIGHT_S: f64 = 5.0;
+/// Body-rate disturbance (p, q, r) at the start of the pre-flight check (rad/s): it excites
+/// every rotational mode, so a violently unstable model shows within [`PREFLIGHT_S`], while a
+/// slow spiral or phugoid divergence of a real aircraft stays far inside the bounds above.
+pub const PREFLIGHT_DISTURBANCE_RADPS: f64 = 0.02;
 
 /// Why the aircraft could not be started.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -100,7 +104,8 @@ fn divergence(o: &AircraftOutputs, aircraft: &Aircraft) -> Option<String> {
 }
 
 impl AircraftSource {
-    /// Trim `model` at `airspeed_mps` and `altitude_m`, check that trimmed flight holds for
+    /// Trim `model` at `airspeed_mps` and `altitude_m`, check that trimmed flight (disturbed
+    /// by [`PREFLIGHT_DISTURBANCE_RADPS`]) stays within the divergence bounds for
     /// [`PREFLIGHT_S`] at step `dt_s`, and start there with the pilot's controls at trim.
     pub fn trimmed(
         model: &AircraftModel,
@@ -111,6 +116,7 @@ impl AircraftSource {
         let trimmed = trim(model, airspeed_mps, altitude_m)?;
         let aircraft = Aircraft::new(model.clone(), trimmed.state);
         let mut check = aircraft.clone();
+        check.state.rates_body_radps += nalgebra::Vector3::repeat(PREFLIGHT_DISTURBANCE_RADPS);
         let steps = (PREFLIGHT_S / dt_s).ceil() as usize;
         for k in 0..steps {
             let o = check.step(&trimmed.controls, dt_s);

@@ -17,7 +17,7 @@ mod source;
 
 pub use aircraft_source::{
     AircraftSource, DIVERGED_AIRSPEED_MPS, DIVERGED_RATE_RADPS, DIVERGED_SPECIFIC_FORCE_MPS2,
-    PREFLIGHT_S, StartError,
+    PREFLIGHT_DISTURBANCE_RADPS, PREFLIGHT_S, StartError,
 };
 pub use flight::{Flight, LaneLog, RunResult, Step, fly};
 pub use lane::Lane;

@@ -3,22 +3,18 @@
 
 use washout::aircraft::AircraftModel;
 use washout::cueing::parse_list;
+use washout::pipeline::{AircraftSource, Rates, Row, RunResult, fly};
 use washout::platform::Rig;
-use washout::scenario::{Rates, Row, RunResult, Scenario, run_scenario};
+use washout::scenario::Scenario;
 
+/// Fly a scenario with the c172 on the default rig at 1 kHz, rows at `log_hz`.
 pub fn run(scenario: &str, cueing: &str, log_hz: f64) -> RunResult {
     let scenario = Scenario::load(scenario).unwrap();
     let model = AircraftModel::load("c172").unwrap();
     let rig = Rig::load("default").unwrap();
     let specs = parse_list(cueing).unwrap();
-    run_scenario(
-        &scenario,
-        &model,
-        &rig,
-        &specs,
-        Rates::new(1000.0, log_hz).unwrap(),
-    )
-    .unwrap()
+    let source = AircraftSource::scripted(&model, &scenario, 0.001).unwrap();
+    fly(source, &rig, &specs, Rates::new(1000.0, log_hz).unwrap()).unwrap()
 }
 
 /// Value of `f` at the row nearest `t_s`.
@@ -48,6 +44,7 @@ pub fn min_of(rows: &[Row], t0: f64, t1: f64, f: impl Fn(&Row) -> f64) -> f64 {
 /// An offscreen renderer on the software adapter, preferring Vulkan (lavapipe) so golden
 /// images come from one driver, else any adapter. `None` (with a loud note) when there is
 /// none and CI is not set; under `CI=true` a missing adapter fails the test.
+#[cfg(feature = "gui")]
 pub fn offscreen(width: u32, height: u32) -> Option<washout::render::Offscreen> {
     use washout::render::Offscreen;
     let pinned = std::env::var("WGPU_BACKEND").is_ok();

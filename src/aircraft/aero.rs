@@ -77,8 +77,8 @@ pub fn forces_and_moments(
     alpha_dot_radps: f64,
     deflections: &Deflections,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let a = &model.file.aero;
-    let g = &model.file.geometry;
+    let a = &model.file().aero;
+    let g = &model.file().geometry;
     let (alpha, beta) = (flow.alpha_rad, flow.beta_rad);
     let v = flow.airspeed_mps.max(MIN_AIRSPEED_FOR_RATES_MPS);
     let (p, q, r) = (rates_body_radps.x, rates_body_radps.y, rates_body_radps.z);
@@ -96,7 +96,7 @@ pub fn forces_and_moments(
     let cd = a.drag_zero_lift
         + a.drag_induced_factor * cl * cl
         + a.drag_beta_per_rad * beta.abs()
-        + a.drag_post_stall_per_rad * (alpha.abs() - model.alpha_stall_rad).max(0.0);
+        + a.drag_post_stall_per_rad * (alpha.abs() - model.alpha_stall_rad()).max(0.0);
     let cy = a.side_beta_per_rad * beta
         + a.side_rudder_per_rad * dr
         + span_factor * (a.side_p_per_rad * p + a.side_r_per_rad * r);

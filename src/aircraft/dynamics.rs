@@ -56,33 +56,65 @@ pub struct AircraftState {
     pub alpha_dot_radps: f64,
 }
 
-const STATE_LEN: usize = 15;
+/// Where each quantity lives in the integrator's state vector.
+mod index {
+    /// Position north, east, down (3).
+    pub const POSITION: usize = 0;
+    /// Body velocity u, v, w (3).
+    pub const VELOCITY: usize = 3;
+    /// Body velocity u (forward).
+    pub const U: usize = VELOCITY;
+    /// Body velocity w (down).
+    pub const W: usize = VELOCITY + 2;
+    /// Attitude quaternion w, i, j, k (4).
+    pub const QUATERNION: usize = 6;
+    /// Body rates p, q, r (3).
+    pub const RATES: usize = 10;
+    /// Pitch rate q.
+    pub const Q: usize = RATES + 1;
+    /// Engine power (W).
+    pub const ENGINE_POWER: usize = 13;
+    /// Propeller speed (rev/s).
+    pub const PROP_SPEED: usize = 14;
+    /// Length of the state vector.
+    pub const LEN: usize = 15;
+}
+
+const STATE_LEN: usize = index::LEN;
 type StateVector = SVector<f64, STATE_LEN>;
 
 impl AircraftState {
     fn to_vector(self) -> StateVector {
         let q = self.attitude.quaternion();
         let mut v = StateVector::zeros();
-        v.fixed_rows_mut::<3>(0).copy_from(&self.position_ned_m);
-        v.fixed_rows_mut::<3>(3).copy_from(&self.velocity_body_mps);
-        v[6] = q.w;
-        v[7] = q.i;
-        v[8] = q.j;
-        v[9] = q.k;
-        v.fixed_rows_mut::<3>(10).copy_from(&self.rates_body_radps);
-        v[13] = self.engine_power_w;
-        v[14] = self.prop_speed_rps;
+        v.fixed_rows_mut::<3>(index::POSITION)
+            .copy_from(&self.position_ned_m);
+        v.fixed_rows_mut::<3>(index::VELOCITY)
+            .copy_from(&self.velocity_body_mps);
+        v[index::QUATERNION] = q.w;
+        v[index::QUATERNION + 1] = q.i;
+        v[index::QUATERNION + 2] = q.j;
+        v[index::QUATERNION + 3] = q.k;
+        v.fixed_rows_mut::<3>(index::RATES)
+            .copy_from(&self.rates_body_radps);
+        v[index::ENGINE_POWER] = self.engine_power_w;
+        v[index::PROP_SPEED] = self.prop_speed_rps;
         v
     }
 
     fn from_vector(v: &StateVector, alpha_dot_radps: f64) -> Self {
         AircraftState {
-            position_ned_m: v.fixed_rows::<3>(0).into(),
-            velocity_body_mps: v.fixed_rows::<3>(3).into(),
-            attitude: UnitQuaternion::new_normalize(Quaternion::new(v[6], v[7], v[8], v[9])),
-            rates_body_radps: v.fixed_rows::<3>(10).into(),
-            engine_power_w: v[13],
-            prop_speed_rps: v[14],
+            position_ned_m: v.fixed_rows::<3>(index::POSITION).into(),
+            velocity_body_mps: v.fixed_rows::<3>(index::VELOCITY).into(),
+            attitude: UnitQuaternion::new_normalize(Quaternion::new(
+                v[index::QUATERNION],
+                v[index::QUATERNION + 1],
+                v[index::QUATERNION + 2],
+                v[index::QUATERNION + 3],
+            )),
+            rates_body_radps: v.fixed_rows::<3>(index::RATES).into(),
+            engine_power_w: v[index::ENGINE_POWER],
+            prop_speed_rps: v[index::PROP_SPEED],
             alpha_dot_radps,
         }
     }
@@ -126,16 +158,17 @@ struct Evaluation {
 
 /// Deflections (rad) for normalised commands.
 pub fn deflections(model: &AircraftModel, controls: &Controls) -> Deflections {
+    let limits = model.control_limits_rad();
     let elevator_rad = if controls.elevator >= 0.0 {
-        controls.elevator * model.elevator_max_down_rad
+        controls.elevator * limits.elevator_down_rad
     } else {
-        controls.elevator * model.elevator_max_up_rad
+        controls.elevator * limits.elevator_up_rad
     };
     Deflections {
         elevator_rad,
-        aileron_rad: controls.aileron * model.aileron_max_rad,
+        aileron_rad: controls.aileron * limits.aileron_rad,
         // Positive deflection yaws the nose left in the coefficient convention.
-        rudder_rad: -controls.rudder * model.rudder_max_rad,
+        rudder_rad: -controls.rudder * limits.rudder_rad,
     }
 }
 
@@ -160,28 +193,29 @@ fn evaluate(model: &AircraftModel, state: &AircraftState, controls: &Controls) -
         state.engine_power_w,
     );
     let force = aero_force + Vector3::new(prop.thrust_n, 0.0, 0.0);
-    let specific_force = force / model.mass_kg;
+    let specific_force = force / model.mass_kg();
     // One rotation matrix serves both directions (ned_from_body and its transpose).
     let ned_from_body = state.attitude.to_rotation_matrix().into_inner();
     let gravity_body = ned_from_body.transpose() * Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2);
     let v = state.velocity_body_mps;
     let v_dot = specific_force + gravity_body - w.cross(&v);
-    let i = &model.inertia_kgm2;
-    let w_dot = model.inertia_inv * (aero_moment - w.cross(&(i * w)));
+    let i = model.inertia_kgm2();
+    let w_dot = model.inertia_inv() * (aero_moment - w.cross(&(i * w)));
     let q = state.attitude.quaternion();
     let q_dot = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
     let velocity_ned = ned_from_body * v;
 
     let mut d = StateVector::zeros();
-    d.fixed_rows_mut::<3>(0).copy_from(&velocity_ned);
-    d.fixed_rows_mut::<3>(3).copy_from(&v_dot);
-    d[6] = q_dot.w;
-    d[7] = q_dot.i;
-    d[8] = q_dot.j;
-    d[9] = q_dot.k;
-    d.fixed_rows_mut::<3>(10).copy_from(&w_dot);
-    d[13] = prop.engine_power_dot_wps;
-    d[14] = prop.prop_speed_dot_rps2;
+    d.fixed_rows_mut::<3>(index::POSITION)
+        .copy_from(&velocity_ned);
+    d.fixed_rows_mut::<3>(index::VELOCITY).copy_from(&v_dot);
+    d[index::QUATERNION] = q_dot.w;
+    d[index::QUATERNION + 1] = q_dot.i;
+    d[index::QUATERNION + 2] = q_dot.j;
+    d[index::QUATERNION + 3] = q_dot.k;
+    d.fixed_rows_mut::<3>(index::RATES).copy_from(&w_dot);
+    d[index::ENGINE_POWER] = prop.engine_power_dot_wps;
+    d[index::PROP_SPEED] = prop.prop_speed_dot_rps2;
     Evaluation {
         derivative: d,
         specific_force_cg_mps2: specific_force,
@@ -213,12 +247,12 @@ impl Aircraft {
     /// Time derivatives of (u, w, q, n) at the current state: what trim drives to zero.
     pub(crate) fn trim_residual(&self, controls: &Controls) -> [f64; 4] {
         let d = evaluate(&self.model, &self.state, controls).derivative;
-        [d[3], d[5], d[11], d[14]]
+        [d[index::U], d[index::W], d[index::Q], d[index::PROP_SPEED]]
     }
 
     fn outputs_from(&self, ev: &Evaluation) -> AircraftOutputs {
         let w = self.state.rates_body_radps;
-        let r = self.model.pilot_position_m;
+        let r = *self.model.pilot_position_m();
         let (roll, pitch, yaw) = self.state.attitude.euler_angles();
         AircraftOutputs {
             specific_force_pilot_mps2: ev.specific_force_cg_mps2
@@ -260,7 +294,7 @@ impl Aircraft {
             self.state.velocity_body_mps.z,
         );
         let uw2 = (u * u + w * w).max(1e-6);
-        let new_alpha_dot = (u * k1[5] - w * k1[3]) / uw2;
+        let new_alpha_dot = (u * k1[index::W] - w * k1[index::U]) / uw2;
         self.state = AircraftState::from_vector(&x1, new_alpha_dot);
         outputs
     }

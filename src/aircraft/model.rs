@@ -124,25 +124,80 @@ pub struct PropellerFile {
     pub power_coefficient_table: Table1,
 }
 
-/// An aircraft in SI units, ready for the equations of motion.
+/// Surface travel at full control deflection (rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlLimits {
+    /// Trailing edge up (full pull).
+    pub elevator_up_rad: f64,
+    /// Trailing edge down (full push).
+    pub elevator_down_rad: f64,
+    /// Either way.
+    pub aileron_rad: f64,
+    /// Either way.
+    pub rudder_rad: f64,
+}
+
+/// An aircraft in SI units, ready for the equations of motion. The values derived from the
+/// file are read through accessors so they cannot disagree with it.
 #[derive(Debug, Clone)]
 pub struct AircraftModel {
+    /// The aircraft's name (from its file).
     pub name: String,
     /// Where the model came from (a file path or `built-in aircraft NAME`), for messages.
     source_name: String,
-    pub file: AircraftFile,
-    pub mass_kg: f64,
-    pub inertia_kgm2: Matrix3<f64>,
-    pub inertia_inv: Matrix3<f64>,
-    pub pilot_position_m: Vector3<f64>,
-    pub elevator_max_up_rad: f64,
-    pub elevator_max_down_rad: f64,
-    pub aileron_max_rad: f64,
-    pub rudder_max_rad: f64,
-    pub alpha_stall_rad: f64,
+    file: AircraftFile,
+    mass_kg: f64,
+    inertia_kgm2: Matrix3<f64>,
+    inertia_inv: Matrix3<f64>,
+    pilot_position_m: Vector3<f64>,
+    elevator_max_up_rad: f64,
+    elevator_max_down_rad: f64,
+    aileron_max_rad: f64,
+    rudder_max_rad: f64,
+    alpha_stall_rad: f64,
 }
 
 impl AircraftModel {
+    /// The file's values as given (coefficients, engine, propeller).
+    pub fn file(&self) -> &AircraftFile {
+        &self.file
+    }
+
+    /// Mass (kg).
+    pub fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    /// Inertia tensor about the cg, body axes (kg·m²).
+    pub fn inertia_kgm2(&self) -> &Matrix3<f64> {
+        &self.inertia_kgm2
+    }
+
+    /// Inverse of the inertia tensor (1/(kg·m²)).
+    pub fn inertia_inv(&self) -> &Matrix3<f64> {
+        &self.inertia_inv
+    }
+
+    /// Pilot's head relative to the cg, body axes (m).
+    pub fn pilot_position_m(&self) -> &Vector3<f64> {
+        &self.pilot_position_m
+    }
+
+    /// Elevator travel up and down, aileron and rudder travel at full control (rad).
+    pub fn control_limits_rad(&self) -> ControlLimits {
+        ControlLimits {
+            elevator_up_rad: self.elevator_max_up_rad,
+            elevator_down_rad: self.elevator_max_down_rad,
+            aileron_rad: self.aileron_max_rad,
+            rudder_rad: self.rudder_max_rad,
+        }
+    }
+
+    /// Angle of attack of the lift table's maximum (rad).
+    pub fn alpha_stall_rad(&self) -> f64 {
+        self.alpha_stall_rad
+    }
+
     /// Where the model came from: a file path or `built-in aircraft NAME`.
     pub fn source_name(&self) -> &str {
         &self.source_name

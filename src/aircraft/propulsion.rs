@@ -26,7 +26,7 @@ pub struct PropulsionOutput {
 
 /// Commanded engine power (W) for a throttle setting 0…1 at an air density.
 pub fn commanded_power_w(model: &AircraftModel, throttle: f64, density_kgpm3: f64) -> f64 {
-    let e = &model.file.engine;
+    let e = &model.file().engine;
     let sigma = density_kgpm3 / SEA_LEVEL_DENSITY_KGPM3;
     let lapse = (sigma - (1.0 - sigma) / 7.55).max(0.0);
     let torque_fraction = e.idle_torque_fraction + (1.0 - e.idle_torque_fraction) * throttle;
@@ -42,8 +42,8 @@ pub fn evaluate(
     prop_speed_rps: f64,
     engine_power_w: f64,
 ) -> PropulsionOutput {
-    let e = &model.file.engine;
-    let p = &model.file.propeller;
+    let e = &model.file().engine;
+    let p = &model.file().propeller;
     let d = p.diameter_m;
     let n = prop_speed_rps.max(MIN_PROP_SPEED_RPS);
     let advance_ratio = airspeed_mps.max(0.0) / (n * d);

@@ -109,7 +109,7 @@ pub enum TrimError {
 
 /// Trim `model` at `airspeed_mps` and `altitude_m`; errors say why no trim exists.
 pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Trim, TrimError> {
-    let rated_rps = model.file.engine.rated_rpm / 60.0;
+    let rated_rps = model.file().engine.rated_rpm / 60.0;
     let mut x = Vector4::new(0.05, 0.0, 0.5, 0.8 * rated_rps);
     let mut converged = false;
     // Residual evaluation clones the model; trim runs once per run, so this is cheap enough.
@@ -164,7 +164,7 @@ pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result
             elevator,
         });
     }
-    if alpha >= model.alpha_stall_rad || prop <= 0.0 {
+    if alpha >= model.alpha_stall_rad() || prop <= 0.0 {
         return Err(TrimError::BelowStall {
             airspeed_mps,
             altitude_m,

@@ -7,6 +7,7 @@ pub mod classical;
 pub mod deadzone;
 pub mod linear;
 pub mod optimal;
+pub mod optimal_design;
 pub mod params;
 pub mod switcher;
 pub mod vestibular;

@@ -20,7 +20,7 @@ impl Lane {
     pub fn new(spec: AlgorithmSpec, rig: &Rig, dt_s: f64) -> Result<Lane> {
         let algorithm = spec.build(dt_s).map_err(|e| {
             Error::from(InputError::new(
-                format!("--cueing {}", spec.label),
+                format!("--cueing {}", spec.choice),
                 format!("cannot design `{}`: {e}", spec.label),
             ))
         })?;
@@ -83,7 +83,7 @@ impl Lane {
     pub fn switch_to(&mut self, spec: AlgorithmSpec) -> Result<()> {
         let algorithm = spec.build(self.dt_s).map_err(|e| {
             Error::from(InputError::new(
-                format!("--cueing {}", spec.label),
+                format!("--cueing {}", spec.choice),
                 format!("cannot design `{}`: {e}", spec.label),
             ))
         })?;

@@ -2,6 +2,7 @@
 //! the motion the pilot feels on it.
 
 pub mod felt;
+pub mod file;
 pub mod geometry;
 pub mod kinematics;
 pub mod limits;

@@ -15,6 +15,7 @@
 use crate::aircraft::AircraftModel;
 use crate::cueing::MotionSample;
 use crate::cueing::classical::ClassicalParams;
+use crate::cueing::param_table::{self, Param};
 use crate::cueing::params::{AlgorithmParams, AlgorithmSpec};
 use crate::error::{Error, InputError, Result};
 use crate::evaluate::{self, Thresholds};
@@ -121,62 +122,28 @@ pub fn cost(scores: &[ScenarioScore]) -> f64 {
         .sum()
 }
 
-/// One searched parameter: name, range, and where it lives.
-type Field = (&'static str, f64, f64, fn(&mut ClassicalParams) -> &mut f64);
+/// One searched parameter: its row of the classical family's table and its search range.
+type Field = (Param<ClassicalParams>, f64, f64);
 
-/// The searched parameters of a classical-family algorithm: scales, high-pass frequencies and
-/// damping, tilt low-pass frequencies, the tilt-rate limit, rotational break frequencies;
-/// the 3rd-order break frequencies and the dead-zone threshold and return acceleration
-/// where the algorithm has them.
+/// The searched parameters of a classical-family parameter set: the rows of
+/// [`param_table::classical`] with a tuning range that apply to it (scales, high-pass
+/// frequencies and damping, tilt low-pass frequencies, the tilt-rate limit, rotational
+/// breaks; the 3rd-order breaks and the dead-zone settings where the algorithm has them).
 fn fields(p: &ClassicalParams) -> Vec<Field> {
-    let mut f: Vec<Field> = vec![
-        ("scale", 0.05, 1.5, |p| &mut p.scale),
-        ("rotational_scale", 0.05, 1.5, |p| &mut p.rotational_scale),
-        ("x.hp_wn_radps", 0.3, 8.0, |p| &mut p.x.hp_wn_radps),
-        ("y.hp_wn_radps", 0.3, 8.0, |p| &mut p.y.hp_wn_radps),
-        ("z.hp_wn_radps", 0.3, 8.0, |p| &mut p.z.hp_wn_radps),
-        ("x.hp_zeta", 0.4, 2.0, |p| &mut p.x.hp_zeta),
-        ("y.hp_zeta", 0.4, 2.0, |p| &mut p.y.hp_zeta),
-        ("z.hp_zeta", 0.4, 2.0, |p| &mut p.z.hp_zeta),
-        ("x.lp_wn_radps", 0.3, 15.0, |p| &mut p.x.lp_wn_radps),
-        ("y.lp_wn_radps", 0.3, 15.0, |p| &mut p.y.lp_wn_radps),
-        ("tilt_rate_limit_radps", 0.017, 0.105, |p| {
-            &mut p.tilt_rate_limit_radps
-        }),
-        ("roll.hp_wn_radps", 0.1, 5.0, |p| &mut p.roll.hp_wn_radps),
-        ("pitch.hp_wn_radps", 0.1, 5.0, |p| &mut p.pitch.hp_wn_radps),
-        ("yaw.hp_wn_radps", 0.1, 5.0, |p| &mut p.yaw.hp_wn_radps),
-    ];
-    if p.hp_order == Some(3) {
-        f.push(("x.hp_wb_radps", 0.05, 5.0, |p| &mut p.x.hp_wb_radps));
-        f.push(("y.hp_wb_radps", 0.05, 5.0, |p| &mut p.y.hp_wb_radps));
-        f.push(("z.hp_wb_radps", 0.05, 5.0, |p| &mut p.z.hp_wb_radps));
-    }
-    if p.deadzone.is_some() {
-        f.push(("deadzone.threshold_mps2", 0.1, 0.5, |p| {
-            &mut p
-                .deadzone
-                .get_or_insert_with(Default::default)
-                .threshold_mps2
-        }));
-        f.push(("deadzone.return_accel_mps2", 0.05, 0.5, |p| {
-            &mut p
-                .deadzone
-                .get_or_insert_with(Default::default)
-                .return_accel_mps2
-        }));
-    }
-    f
+    param_table::classical()
+        .into_iter()
+        .filter(|row| (row.applies)(p))
+        .filter_map(|row| row.tune.map(|(lo, hi)| (row, lo, hi)))
+        .collect()
 }
 
 fn get(p: &ClassicalParams, fields: &[Field]) -> Vec<f64> {
-    let mut copy = *p;
-    fields.iter().map(|(_, _, _, at)| *at(&mut copy)).collect()
+    fields.iter().map(|(row, _, _)| row.get(p)).collect()
 }
 
 fn set(p: &mut ClassicalParams, fields: &[Field], v: &[f64]) {
-    for ((_, lo, hi, at), x) in fields.iter().zip(v) {
-        *at(p) = x.exp().clamp(*lo, *hi);
+    for ((row, lo, hi), x) in fields.iter().zip(v) {
+        row.set(p, x.exp().clamp(*lo, *hi));
     }
     if let Some(dz) = &mut p.deadzone {
         dz.return_accel_mps2 = dz.return_accel_mps2.min(dz.threshold_mps2);

@@ -137,70 +137,26 @@ impl Default for ClassicalParams {
 impl ClassicalParams {
     /// Check every value; `prefix` is the TOML table these came from (for error places).
     pub fn validate(&self, c: &Checker, prefix: &str) -> Result<(), InputError> {
-        let p = |k: &str| format!("{prefix}{k}");
-        super::validate_scaling(
-            c,
-            prefix,
-            self.scale,
-            self.rotational_scale,
-            self.specific_force_limit_mps2,
-            self.angular_rate_limit_radps,
-        )?;
-        c.positive(&p("tilt_rate_limit_radps"), self.tilt_rate_limit_radps)?;
         if let Some(order) = self.hp_order
             && order != 2
             && order != 3
         {
             return Err(c.error(
-                &p("hp_order"),
+                &format!("{prefix}hp_order"),
                 format!("hp_order must be 2 or 3, not {order}"),
             ));
         }
-        for (axis, a) in [("x", &self.x), ("y", &self.y)] {
-            c.range(
-                &p(&format!("{axis}.hp_wn_radps")),
-                a.hp_wn_radps,
-                1e-3,
-                100.0,
-            )?;
-            c.range(&p(&format!("{axis}.hp_zeta")), a.hp_zeta, 0.05, 5.0)?;
-            c.range(
-                &p(&format!("{axis}.hp_wb_radps")),
-                a.hp_wb_radps,
-                1e-3,
-                100.0,
-            )?;
-            c.range(
-                &p(&format!("{axis}.lp_wn_radps")),
-                a.lp_wn_radps,
-                1e-3,
-                100.0,
-            )?;
-            c.range(&p(&format!("{axis}.lp_zeta")), a.lp_zeta, 0.05, 5.0)?;
-        }
-        c.range(&p("z.hp_wn_radps"), self.z.hp_wn_radps, 1e-3, 100.0)?;
-        c.range(&p("z.hp_zeta"), self.z.hp_zeta, 0.05, 5.0)?;
-        c.range(&p("z.hp_wb_radps"), self.z.hp_wb_radps, 1e-3, 100.0)?;
-        for (axis, a) in [
-            ("roll", &self.roll),
-            ("pitch", &self.pitch),
-            ("yaw", &self.yaw),
-        ] {
-            c.range(
-                &p(&format!("{axis}.hp_wn_radps")),
-                a.hp_wn_radps,
-                1e-3,
-                100.0,
-            )?;
-        }
-        if let Some(dz) = &self.deadzone {
-            c.range(&p("deadzone.threshold_mps2"), dz.threshold_mps2, 1e-3, 10.0)?;
-            c.range(
-                &p("deadzone.return_accel_mps2"),
-                dz.return_accel_mps2,
-                1e-3,
-                dz.threshold_mps2,
-            )?;
+        super::param_table::check_all(&super::param_table::classical(), self, c, prefix)?;
+        if let Some(dz) = &self.deadzone
+            && dz.return_accel_mps2 > dz.threshold_mps2
+        {
+            return Err(c.error(
+                &format!("{prefix}deadzone.return_accel_mps2"),
+                format!(
+                    "value {} must be at most the threshold {} (the return must stay below the perception threshold)",
+                    dz.return_accel_mps2, dz.threshold_mps2
+                ),
+            ));
         }
         Ok(())
     }

@@ -8,6 +8,7 @@ pub mod deadzone;
 pub mod linear;
 pub mod optimal;
 pub mod optimal_design;
+pub mod param_table;
 pub mod params;
 pub mod switcher;
 pub mod vestibular;
@@ -79,33 +80,6 @@ pub fn scale_specific_force(f: &Vector3<f64>, scale: f64, limit_mps2: f64) -> Ve
     let departure = (f + Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2)) * scale;
     departure.map(|v| v.clamp(-limit_mps2, limit_mps2))
         - Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2)
-}
-
-/// Check the input scaling fields shared by every algorithm's parameters.
-pub fn validate_scaling(
-    c: &crate::config::Checker,
-    prefix: &str,
-    scale: f64,
-    rotational_scale: f64,
-    specific_force_limit_mps2: f64,
-    angular_rate_limit_radps: f64,
-) -> Result<(), crate::error::InputError> {
-    c.range(&format!("{prefix}scale"), scale, 0.0, 2.0)?;
-    c.range(
-        &format!("{prefix}rotational_scale"),
-        rotational_scale,
-        0.0,
-        2.0,
-    )?;
-    c.positive(
-        &format!("{prefix}specific_force_limit_mps2"),
-        specific_force_limit_mps2,
-    )?;
-    c.positive(
-        &format!("{prefix}angular_rate_limit_radps"),
-        angular_rate_limit_radps,
-    )?;
-    Ok(())
 }
 
 /// Scale and clip body rates per axis.

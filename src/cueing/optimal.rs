@@ -145,77 +145,7 @@ impl Default for OptimalParams {
 
 impl OptimalParams {
     pub fn validate(&self, c: &Checker, prefix: &str) -> Result<(), InputError> {
-        let p = |k: &str| format!("{prefix}{k}");
-        super::validate_scaling(
-            c,
-            prefix,
-            self.scale,
-            self.rotational_scale,
-            self.specific_force_limit_mps2,
-            self.angular_rate_limit_radps,
-        )?;
-        c.range(
-            &p("input_bandwidth_radps"),
-            self.input_bandwidth_radps,
-            1e-3,
-            100.0,
-        )?;
-        let o = &self.otolith;
-        c.range(&p("otolith.gain"), o.gain, 1e-3, 100.0)?;
-        for (k, v) in [
-            ("tau_a_s", o.tau_a_s),
-            ("tau_l_s", o.tau_l_s),
-            ("tau_s_s", o.tau_s_s),
-        ] {
-            c.range(&p(&format!("otolith.{k}")), v, 1e-3, 1000.0)?;
-        }
-        for (name, cp) in [
-            ("canal_roll", &self.canal_roll),
-            ("canal_pitch", &self.canal_pitch),
-            ("canal_yaw", &self.canal_yaw),
-        ] {
-            for (k, v) in [
-                ("tau_l_s", cp.tau_l_s),
-                ("tau_s_s", cp.tau_s_s),
-                ("tau_a_s", cp.tau_a_s),
-            ] {
-                c.range(&p(&format!("{name}.{k}")), v, 1e-3, 1000.0)?;
-            }
-        }
-        for (name, w) in [("surge", &self.surge), ("sway", &self.sway)] {
-            for (k, v, min) in [
-                ("q_force", w.q_force, 0.0),
-                ("q_rate", w.q_rate, 0.0),
-                ("rd_position_integral", w.rd_position_integral, 1e-9),
-                ("rd_position", w.rd_position, 0.0),
-                ("rd_velocity", w.rd_velocity, 0.0),
-                ("rd_angle", w.rd_angle, 0.0),
-                ("r_accel", w.r_accel, 1e-9),
-                ("r_rate", w.r_rate, 1e-9),
-            ] {
-                c.range(&p(&format!("{name}.{k}")), v, min, 1e9)?;
-            }
-        }
-        let h = &self.heave;
-        for (k, v, min) in [
-            ("q_force", h.q_force, 0.0),
-            ("rd_position_integral", h.rd_position_integral, 1e-9),
-            ("rd_position", h.rd_position, 0.0),
-            ("rd_velocity", h.rd_velocity, 0.0),
-            ("r_accel", h.r_accel, 1e-9),
-        ] {
-            c.range(&p(&format!("heave.{k}")), v, min, 1e9)?;
-        }
-        let y = &self.yaw;
-        for (k, v, min) in [
-            ("q_rate", y.q_rate, 0.0),
-            ("rd_angle_integral", y.rd_angle_integral, 1e-9),
-            ("rd_angle", y.rd_angle, 0.0),
-            ("r_rate", y.r_rate, 1e-9),
-        ] {
-            c.range(&p(&format!("yaw.{k}")), v, min, 1e9)?;
-        }
-        Ok(())
+        super::param_table::check_all(&super::param_table::optimal(), self, c, prefix)
     }
 }
 

@@ -9,6 +9,8 @@
 //! The window, the renderer and the joystick (`app`, `render`) are behind the default `gui`
 //! feature.
 
+#![warn(missing_docs)]
+
 pub mod aircraft;
 #[cfg(feature = "gui")]
 pub mod app;

@@ -2,7 +2,7 @@
 //! lane CSVs, plots, rig strips at key instants, metrics.csv, report.md, run.json.
 
 use super::args::{AircraftArgs, PlatformArgs, RateArgs};
-use super::output::{finish, report_files};
+use super::output::commit_run;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use washout::aircraft::AircraftModel;
@@ -88,8 +88,7 @@ pub fn compare(args: CompareArgs) -> Result<ExitCode> {
         source: &described,
     };
     compare::stage(&mut out, &described, &info, &result, images, &notes)?;
-    report_files(&out.commit()?);
-    Ok(finish(&result.termination))
+    commit_run(out, &info, &result)
 }
 
 /// Rig strips at the key instants; a rendering failure becomes a note in the report.

@@ -1,7 +1,7 @@
 //! `washout cue --input FILE.csv`: recorded motion through every algorithm.
 
 use super::args::{CueingArgs, OutArgs, PlatformArgs, RateArgs};
-use super::output::{finish, report_files};
+use super::output::commit_run;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use washout::cueing::parse_list;
@@ -52,7 +52,5 @@ pub fn cue(args: CueArgs) -> Result<ExitCode> {
         rates,
         rig: &rig,
     };
-    recorder::stage_manifest(&mut out, &info, &result)?;
-    report_files(&out.commit()?);
-    Ok(finish(&result.termination))
+    commit_run(out, &info, &result)
 }

@@ -2,7 +2,10 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use washout::pipeline::Termination;
+use washout::error::Result;
+use washout::outdir::OutDir;
+use washout::pipeline::{RunResult, Termination};
+use washout::scenario::recorder::{self, RunInfo};
 
 /// Exit code of a flight that ended before its input did (outputs hold it up to then).
 pub const ENDED_EARLY: u8 = 3;
@@ -27,4 +30,12 @@ pub fn finish(termination: &Termination) -> ExitCode {
 pub fn emit(text: &str) {
     use std::io::Write as _;
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
+/// Stage the manifest, move every file into place, say what was written and how the flight
+/// ended.
+pub fn commit_run(mut out: OutDir, info: &RunInfo, result: &RunResult) -> Result<ExitCode> {
+    recorder::stage_manifest(&mut out, info, result)?;
+    report_files(&out.commit()?);
+    Ok(finish(&result.termination))
 }

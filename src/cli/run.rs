@@ -2,7 +2,7 @@
 //! with `--render`, frames.
 
 use super::args::{AircraftArgs, CueingArgs, OutArgs, PlatformArgs, RateArgs, RenderArgs};
-use super::output::{finish, report_files};
+use super::output::commit_run;
 use std::process::ExitCode;
 use washout::aircraft::AircraftModel;
 use washout::cueing::parse_list;
@@ -51,7 +51,5 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         rates,
         rig: &rig,
     };
-    recorder::stage_manifest(&mut out, &info, &result)?;
-    report_files(&out.commit()?);
-    Ok(finish(&result.termination))
+    commit_run(out, &info, &result)
 }

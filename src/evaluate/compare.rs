@@ -48,8 +48,8 @@ pub struct Described<'a> {
     pub source: &'a str,
 }
 
-/// Stage the lane CSVs, plots, `metrics.csv`, `report.md` (with `images` already staged,
-/// e.g. rig strips, and `notes`) and `run.json` in `out`.
+/// Stage the lane CSVs, plots, `metrics.csv` and `report.md` (with `images` already
+/// staged, e.g. rig strips, and `notes`) in `out`; `run.json` is staged last by the caller.
 pub fn stage(
     out: &mut OutDir,
     described: &Described,
@@ -73,6 +73,5 @@ pub fn stage(
         notes,
         ended_early.as_deref(),
     );
-    out.write("report.md", md.as_bytes())?;
-    recorder::stage_manifest(out, info, result)
+    out.write("report.md", md.as_bytes())
 }

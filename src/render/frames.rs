@@ -132,19 +132,20 @@ pub enum FramesError {
     Io(String),
 }
 
+/// The last time every lane has a row for (s); `None` when a lane has no rows.
+fn common_end_s(lanes: &[LaneLog]) -> Option<f64> {
+    lanes
+        .iter()
+        .map(|l| l.rows.last().map(|r| r.t_s))
+        .try_fold(f64::INFINITY, |end, t| t.map(|t| end.min(t)))
+        .filter(|end| end.is_finite())
+}
+
 /// Frame times from 0 to the end of the shortest lane, at `fps`.
 pub fn frame_times(lanes: &[LaneLog], fps: f64) -> Vec<f64> {
-    if lanes.iter().any(|l| l.rows.is_empty()) {
+    let Some(end) = common_end_s(lanes) else {
         return Vec::new();
-    }
-    let end = lanes
-        .iter()
-        .filter_map(|l| l.rows.last())
-        .map(|r| r.t_s)
-        .fold(f64::INFINITY, f64::min);
-    if !end.is_finite() {
-        return Vec::new();
-    }
+    };
     let n = (end * fps).floor() as usize;
     (0..=n).map(|k| k as f64 / fps).collect()
 }
@@ -223,17 +224,9 @@ pub fn key_instant_strips(
     rig: &Rig,
     times: &[f64],
 ) -> Result<Vec<(String, String)>, String> {
-    if lanes.iter().any(|l| l.rows.is_empty()) {
+    let Some(end) = common_end_s(lanes) else {
         return Ok(Vec::new());
-    }
-    let end = lanes
-        .iter()
-        .filter_map(|l| l.rows.last())
-        .map(|r| r.t_s)
-        .fold(f64::INFINITY, f64::min);
-    if !end.is_finite() {
-        return Ok(Vec::new());
-    }
+    };
     let mut times: Vec<f64> = times.iter().copied().filter(|t| *t <= end).collect();
     if times.is_empty() {
         times = (1..=4).map(|k| end * k as f64 / 5.0).collect();

@@ -28,14 +28,18 @@ deps:
 run: deps check-cargo
 	$(CARGO) run --release -- run throttle-step --cueing all --out $(OUT) --render
 
-## Unit and integration tests (release build: the tests fly whole scenarios at 1 kHz).
+## Unit and integration tests (release build: the tests fly whole scenarios at 1 kHz), then
+## the headless core alone (no window, renderer or joystick: no system libraries needed).
 test: deps check-cargo
 	$(CARGO) test --release
+	$(CARGO) build --release --no-default-features
+	$(CARGO) test --release --no-default-features
 
 ## Formatting and lints, as CI runs them.
 lint: deps check-cargo
 	$(CARGO) fmt --check
 	$(CARGO) clippy --all-targets --release -- -D warnings
+	$(CARGO) clippy --all-targets --release --no-default-features -- -D warnings
 
 ## Throughput of every stage and of the pipeline, then the criterion benches.
 bench: deps check-cargo

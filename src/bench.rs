@@ -14,7 +14,10 @@ use std::time::{Duration, Instant};
 /// Results in steps per second.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct BenchReport {
+    /// Whole-pipeline steps per second (aircraft → cueing → limiter → IK), by algorithm label.
     pub pipeline_steps_per_s: std::collections::BTreeMap<String, f64>,
+    /// Steps per second of each stage alone: `aircraft`, each algorithm label, `kinematics`,
+    /// `workspace_limiter`.
     pub stage_steps_per_s: std::collections::BTreeMap<String, f64>,
     /// Offscreen render + read-back of one 1280×720 frame (`--render`), without and with
     /// 4× multisampling.
@@ -25,10 +28,15 @@ pub struct BenchReport {
 /// Milliseconds per offscreen frame (scene build + render + read-back).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct RenderTiming {
+    /// GPU adapter name and backend.
     pub adapter: String,
+    /// Multisample count (1 = no MSAA).
     pub msaa_samples: u32,
+    /// Number of frames timed (after 3 warm-up frames).
     pub frames: usize,
+    /// Median time per frame (ms).
     pub median_ms: f64,
+    /// 90th-percentile time per frame (ms).
     pub p90_ms: f64,
 }
 
@@ -103,6 +111,8 @@ fn synthetic_motion(k: usize) -> MotionSample {
     }
 }
 
+/// Measure every stage and every algorithm's pipeline at 1000 Hz, each for at least
+/// `seconds_per_item` (s) of wall-clock time; `render_1280x720` is left empty.
 pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
     let dt = 0.001;
     let min_time = Duration::from_secs_f64(seconds_per_item);

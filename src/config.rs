@@ -12,11 +12,14 @@ use serde::de::DeserializeOwned;
 /// Where a TOML document came from: a file path or a built-in name, and its text.
 #[derive(Debug, Clone)]
 pub struct Source<'a> {
+    /// File path or built-in name, used in messages.
     pub name: String,
+    /// The TOML text.
     pub text: &'a str,
 }
 
 impl<'a> Source<'a> {
+    /// A document named `name` with text `text`.
     pub fn new(name: impl Into<String>, text: &'a str) -> Self {
         Self {
             name: name.into(),
@@ -118,6 +121,7 @@ pub struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// An error at the dotted field `path`, with the line of its key where found.
     pub fn error(&self, path: &str, message: impl Into<String>) -> InputError {
         InputError::new(&self.source.name, message)
             .at_line(find_key_line(self.source.text, path))

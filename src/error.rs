@@ -15,10 +15,12 @@ pub struct InputError {
     pub line: Option<usize>,
     /// Field or column name, where known (`trim.airspeed_mps`, `f_x_mps2`).
     pub field: Option<String>,
+    /// What is wrong.
     pub message: String,
 }
 
 impl InputError {
+    /// An error in `source_name`, with no line or field yet.
     pub fn new(source_name: impl Into<String>, message: impl Into<String>) -> Self {
         Self {
             source_name: source_name.into(),
@@ -28,11 +30,13 @@ impl InputError {
         }
     }
 
+    /// The same error at this 1-based line (or none).
     pub fn at_line(mut self, line: Option<usize>) -> Self {
         self.line = line;
         self
     }
 
+    /// The same error naming this field or column.
     pub fn field(mut self, field: impl Into<String>) -> Self {
         self.field = Some(field.into());
         self
@@ -66,9 +70,11 @@ pub enum Error {
 }
 
 impl Error {
+    /// An [`Error::Internal`] with this message.
     pub fn internal(message: impl Into<String>) -> Self {
         Error::Internal(message.into())
     }
 }
 
+/// `Result` with the library's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;

@@ -62,15 +62,22 @@ pub fn body_rates_from_euler_rates(
 /// pose relative to neutral, in the base frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Pose {
+    /// Translation along x, forward (m).
     pub x_m: f64,
+    /// Translation along y, right (m).
     pub y_m: f64,
+    /// Translation along z, down (m).
     pub z_m: f64,
+    /// Roll φ, positive right side down (rad).
     pub roll_rad: f64,
+    /// Pitch θ, positive nose up (rad).
     pub pitch_rad: f64,
+    /// Yaw ψ, positive nose right (rad).
     pub yaw_rad: f64,
 }
 
 impl Pose {
+    /// Zero translation and zero angles.
     pub const NEUTRAL: Pose = Pose {
         x_m: 0.0,
         y_m: 0.0,
@@ -80,6 +87,7 @@ impl Pose {
         yaw_rad: 0.0,
     };
 
+    /// From `[x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad]`.
     pub fn from_array(v: [f64; 6]) -> Self {
         Pose {
             x_m: v[0],
@@ -91,6 +99,7 @@ impl Pose {
         }
     }
 
+    /// As `[x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad]`.
     pub fn to_array(self) -> [f64; 6] {
         [
             self.x_m,
@@ -102,10 +111,12 @@ impl Pose {
         ]
     }
 
+    /// Translation (x, y, z) (m).
     pub fn translation(&self) -> Vector3<f64> {
         Vector3::new(self.x_m, self.y_m, self.z_m)
     }
 
+    /// Rotation `R = Rz(ψ)·Ry(θ)·Rx(φ)`, `parent_from_body` (see [`rotation_zyx`]).
     pub fn rotation(&self) -> Matrix3<f64> {
         rotation_zyx(self.roll_rad, self.pitch_rad, self.yaw_rad)
     }
@@ -116,6 +127,7 @@ impl Pose {
         Pose::from_array(std::array::from_fn(|i| a[i] + s * (b[i] - a[i])))
     }
 
+    /// Whether all six components are finite.
     pub fn is_finite(&self) -> bool {
         self.to_array().iter().all(|v| v.is_finite())
     }

@@ -56,6 +56,7 @@ impl Table1 {
         y0 + (y1 - y0) * (x - x0) / (x1 - x0)
     }
 
+    /// The largest y of the table.
     pub fn max_y(&self) -> f64 {
         self.y.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
     }

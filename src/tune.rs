@@ -77,9 +77,13 @@ pub fn capture(
 /// Score of one parameter set on one scenario.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ScenarioScore {
+    /// Scenario (motion) name.
     pub scenario: String,
+    /// Sum of the RMS perceived errors (see [`crate::evaluate::Metrics::perceived_error_score`]).
     pub perceived_error_score: f64,
+    /// Time the workspace limiter acted (s).
     pub limited_s: f64,
+    /// Smallest distance of any leg to a length limit (m).
     pub min_margin_m: f64,
 }
 
@@ -197,9 +201,14 @@ impl CostFunction for Problem<'_> {
 
 /// Outcome of a tuning run.
 pub struct Tuned {
+    /// The tuned parameters; the starting ones when no start improved on them.
     pub spec: AlgorithmSpec,
+    /// [`cost`] of the starting parameters.
     pub cost_before: f64,
+    /// The optimiser's best objective ([`cost`] plus the regression and regularisation
+    /// penalties), at most `cost_before`.
     pub cost_after: f64,
+    /// Number of cost evaluations (flights of every motion) over all starts.
     pub evaluations: usize,
 }
 
@@ -207,8 +216,11 @@ pub struct Tuned {
 /// iterations each; `seed` perturbs the starts after the first.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Search {
+    /// Seed of the random perturbation of the starts.
     pub seed: u64,
+    /// Number of Nelder–Mead starts (at least 1 is run).
     pub starts: usize,
+    /// Iteration limit of each start.
     pub iterations: u64,
 }
 

@@ -15,22 +15,32 @@ use nalgebra::Vector3;
 /// Surface deflections in rad (signs as in [`super::model::AeroCoefficients`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Deflections {
+    /// Elevator deflection δe (rad), positive trailing edge down (nose down).
     pub elevator_rad: f64,
+    /// Aileron deflection δa (rad), positive rolls right.
     pub aileron_rad: f64,
+    /// Rudder deflection δr (rad), positive yaws the nose left.
     pub rudder_rad: f64,
 }
 
 /// Air-relative flow angles and dynamic pressure.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Flow {
+    /// Airspeed V = |v| (m/s).
     pub airspeed_mps: f64,
+    /// Angle of attack α = atan2(w, u) (rad).
     pub alpha_rad: f64,
+    /// Sideslip angle β = asin(v/V) (rad).
     pub beta_rad: f64,
+    /// Dynamic pressure q̄ = ½ρV² (Pa).
     pub dynamic_pressure_pa: f64,
     /// sin and cos of α and β, from the velocity components (no trigonometry needed).
     pub sin_alpha: f64,
+    /// cos α = u/√(u² + w²).
     pub cos_alpha: f64,
+    /// sin β = v/V.
     pub sin_beta: f64,
+    /// cos β = √(u² + w²)/V.
     pub cos_beta: f64,
 }
 
@@ -38,6 +48,7 @@ pub struct Flow {
 const MIN_AIRSPEED_FOR_RATES_MPS: f64 = 1.0;
 
 impl Flow {
+    /// Flow from the air-relative velocity in body axes (m/s) and the air density (kg/m³).
     pub fn from_body_velocity(velocity_body_mps: &Vector3<f64>, density_kgpm3: f64) -> Flow {
         let (u, v, w) = (
             velocity_body_mps.x,

@@ -6,15 +6,21 @@
 
 use crate::frames::STANDARD_GRAVITY_MPS2;
 
+/// Sea-level temperature T₀ (K).
 pub const SEA_LEVEL_TEMPERATURE_K: f64 = 288.15;
+/// Sea-level pressure p₀ (Pa).
 pub const SEA_LEVEL_PRESSURE_PA: f64 = 101_325.0;
+/// Sea-level density ρ₀ (kg/m³).
 pub const SEA_LEVEL_DENSITY_KGPM3: f64 = 1.225;
 /// Troposphere lapse rate L (K/m).
 pub const LAPSE_RATE_KPM: f64 = 0.0065;
 /// Specific gas constant of dry air R = R*/M (J/(kg·K)).
 pub const GAS_CONSTANT_JPKGK: f64 = 8.31432 / 0.0289644;
+/// Ratio of specific heats of air γ (dimensionless).
 pub const HEAT_CAPACITY_RATIO: f64 = 1.4;
+/// Geopotential altitude of the tropopause (m).
 pub const TROPOPAUSE_ALTITUDE_M: f64 = 11_000.0;
+/// Temperature of the isothermal layer above the tropopause T₁₁ (K).
 pub const TROPOPAUSE_TEMPERATURE_K: f64 = 216.65;
 /// Earth radius used for the geometric → geopotential conversion (m).
 pub const EARTH_RADIUS_M: f64 = 6_356_766.0;
@@ -22,9 +28,13 @@ pub const EARTH_RADIUS_M: f64 = 6_356_766.0;
 /// Air properties at one altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AirProperties {
+    /// Static temperature T (K).
     pub temperature_k: f64,
+    /// Static pressure p (Pa).
     pub pressure_pa: f64,
+    /// Density ρ = p/(R T) (kg/m³).
     pub density_kgpm3: f64,
+    /// Speed of sound a = √(γ R T) (m/s).
     pub speed_of_sound_mps: f64,
 }
 

@@ -49,8 +49,11 @@ pub struct AircraftState {
     pub velocity_body_mps: Vector3<f64>,
     /// `ned_from_body`.
     pub attitude: UnitQuaternion<f64>,
+    /// Body angular rates ω = (p, q, r) (rad/s).
     pub rates_body_radps: Vector3<f64>,
+    /// Engine shaft power P, lagging the commanded power (W).
     pub engine_power_w: f64,
+    /// Propeller (shaft) speed n (rev/s).
     pub prop_speed_rps: f64,
     /// Held α̇ for the α̇ aerodynamic derivatives (rad/s).
     pub alpha_dot_radps: f64,
@@ -119,10 +122,13 @@ impl AircraftState {
         }
     }
 
+    /// Altitude above the origin, `−z` of the NED position (m).
     pub fn altitude_m(&self) -> f64 {
         -self.position_ned_m.z
     }
 
+    /// Whether every integrated quantity (position, velocity, attitude, rates, engine
+    /// power, propeller speed) is finite.
     pub fn is_finite(&self) -> bool {
         self.to_vector().iter().all(|v| v.is_finite())
     }
@@ -134,15 +140,25 @@ pub struct AircraftOutputs {
     /// Specific force at the pilot's head, body axes (m/s²):
     /// `f_pilot = f_cg + ω̇ × r + ω × (ω × r)`.
     pub specific_force_pilot_mps2: Vector3<f64>,
+    /// Body angular rates ω = (p, q, r) (rad/s).
     pub rates_body_radps: Vector3<f64>,
+    /// Airspeed (m/s).
     pub airspeed_mps: f64,
+    /// Angle of attack (rad).
     pub alpha_rad: f64,
+    /// Sideslip angle (rad).
     pub beta_rad: f64,
+    /// Altitude, `−z` of the NED position (m).
     pub altitude_m: f64,
+    /// Rate of climb, `−ż` of the NED position (m/s).
     pub climb_mps: f64,
+    /// Roll angle φ, Z-Y-X Euler angles of `ned_from_body` (rad).
     pub roll_rad: f64,
+    /// Pitch angle θ, positive nose up (rad).
     pub pitch_rad: f64,
+    /// Yaw (heading) angle ψ (rad).
     pub yaw_rad: f64,
+    /// Propeller thrust (N).
     pub thrust_n: f64,
 }
 
@@ -229,11 +245,14 @@ fn evaluate(model: &AircraftModel, state: &AircraftState, controls: &Controls) -
 /// The aircraft: model, state, and the fixed-step integrator.
 #[derive(Debug, Clone)]
 pub struct Aircraft {
+    /// The aircraft's data in SI units.
     pub model: AircraftModel,
+    /// The state at the current time.
     pub state: AircraftState,
 }
 
 impl Aircraft {
+    /// An aircraft with this model starting from this state.
     pub fn new(model: AircraftModel, state: AircraftState) -> Self {
         Aircraft { model, state }
     }

@@ -14,36 +14,55 @@ pub const BUILT_IN: &[(&str, &str)] = &[
     ("navion", include_str!("../../aircraft/navion.toml")),
 ];
 
+/// One aircraft data file (`aircraft/*.toml`) as written, before conversion to SI.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AircraftFile {
+    /// The aircraft's name.
     pub name: String,
+    /// Free text about the aircraft and its data sources (optional).
     #[serde(default)]
     pub description: String,
+    /// Mass and inertia (`[mass]`).
     pub mass: MassFile,
+    /// Wing geometry and pilot position (`[geometry]`).
     pub geometry: GeometryFile,
+    /// Aerodynamic coefficients (`[aero]`).
     pub aero: AeroCoefficients,
+    /// Control-surface travel (`[controls]`).
     pub controls: ControlLimitsFile,
+    /// Piston engine (`[engine]`).
     pub engine: EngineFile,
+    /// Fixed-pitch propeller (`[propeller]`).
     pub propeller: PropellerFile,
 }
 
+/// Mass and inertia about the centre of gravity, body axes (`[mass]`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MassFile {
+    /// Mass m (kg).
     pub mass_kg: f64,
+    /// Roll moment of inertia Ixx (kg·m²).
     pub ixx_kgm2: f64,
+    /// Pitch moment of inertia Iyy (kg·m²).
     pub iyy_kgm2: f64,
+    /// Yaw moment of inertia Izz (kg·m²).
     pub izz_kgm2: f64,
+    /// Product of inertia Ixz (kg·m²), entering the tensor as −Ixz; 0 if omitted.
     #[serde(default)]
     pub ixz_kgm2: f64,
 }
 
+/// Reference geometry for the coefficients, and the pilot's position (`[geometry]`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeometryFile {
+    /// Reference wing area S (m²).
     pub wing_area_m2: f64,
+    /// Wing span b (m).
     pub wing_span_m: f64,
+    /// Mean aerodynamic chord c̄ (m).
     pub mean_chord_m: f64,
     /// Pilot's head relative to the centre of gravity, body axes (x fwd, y right, z down), m.
     pub pilot_position_m: [f64; 3],
@@ -60,35 +79,61 @@ pub struct GeometryFile {
 pub struct AeroCoefficients {
     /// Lift coefficient vs angle of attack, rows `[alpha_rad, CL]`; the stall is in the table.
     pub lift_alpha_table: Table1,
+    /// Lift due to elevator CL_δe (1/rad).
     pub lift_elevator_per_rad: f64,
+    /// Lift due to pitch rate CL_q (1/rad, per unit `q c̄/(2V)`).
     pub lift_q_per_rad: f64,
+    /// Lift due to angle-of-attack rate CL_α̇ (1/rad, per unit `α̇ c̄/(2V)`).
     pub lift_alpha_dot_per_rad: f64,
     /// Drag polar `CD = cd0 + k·CL² + CD_β|β| + CD_stall·max(0, |α| − α_stall)`.
     pub drag_zero_lift: f64,
+    /// Induced-drag factor k in `k·CL²`.
     pub drag_induced_factor: f64,
+    /// Drag due to sideslip CD_β, multiplies |β| (1/rad).
     pub drag_beta_per_rad: f64,
+    /// Post-stall drag slope CD_stall, multiplies `max(0, |α| − α_stall)` (1/rad).
     pub drag_post_stall_per_rad: f64,
+    /// Side force due to sideslip CY_β (1/rad).
     pub side_beta_per_rad: f64,
+    /// Side force due to rudder CY_δr (1/rad).
     pub side_rudder_per_rad: f64,
+    /// Side force due to roll rate CY_p (1/rad, per unit `p b/(2V)`).
     pub side_p_per_rad: f64,
+    /// Side force due to yaw rate CY_r (1/rad, per unit `r b/(2V)`).
     pub side_r_per_rad: f64,
+    /// Rolling moment due to sideslip Cl_β (dihedral effect, 1/rad).
     pub roll_beta_per_rad: f64,
+    /// Roll damping Cl_p (1/rad, per unit `p b/(2V)`).
     pub roll_p_per_rad: f64,
+    /// Rolling moment due to yaw rate Cl_r (1/rad, per unit `r b/(2V)`).
     pub roll_r_per_rad: f64,
+    /// Rolling moment due to aileron Cl_δa (1/rad).
     pub roll_aileron_per_rad: f64,
+    /// Rolling moment due to rudder Cl_δr (1/rad).
     pub roll_rudder_per_rad: f64,
+    /// Pitching moment at zero angle of attack Cm₀.
     pub pitch_zero_lift: f64,
+    /// Pitch stiffness Cm_α (1/rad).
     pub pitch_alpha_per_rad: f64,
+    /// Pitch damping Cm_q (1/rad, per unit `q c̄/(2V)`).
     pub pitch_q_per_rad: f64,
+    /// Pitching moment due to angle-of-attack rate Cm_α̇ (1/rad, per unit `α̇ c̄/(2V)`).
     pub pitch_alpha_dot_per_rad: f64,
+    /// Pitching moment due to elevator Cm_δe (1/rad).
     pub pitch_elevator_per_rad: f64,
+    /// Yawing moment due to sideslip Cn_β (weathercock stability, 1/rad).
     pub yaw_beta_per_rad: f64,
+    /// Yawing moment due to roll rate Cn_p (1/rad, per unit `p b/(2V)`).
     pub yaw_p_per_rad: f64,
+    /// Yaw damping Cn_r (1/rad, per unit `r b/(2V)`).
     pub yaw_r_per_rad: f64,
+    /// Yawing moment due to aileron Cn_δa (adverse yaw, 1/rad).
     pub yaw_aileron_per_rad: f64,
+    /// Yawing moment due to rudder Cn_δr (1/rad).
     pub yaw_rudder_per_rad: f64,
 }
 
+/// Control-surface travel at full control, in degrees as the file gives it (`[controls]`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlLimitsFile {
@@ -96,15 +141,19 @@ pub struct ControlLimitsFile {
     pub elevator_max_up_deg: f64,
     /// Trailing-edge-down deflection at elevator command +1 (push), degrees.
     pub elevator_max_down_deg: f64,
+    /// Aileron deflection at full aileron command, either way (degrees).
     pub aileron_max_deg: f64,
+    /// Rudder deflection at full rudder command, either way (degrees).
     pub rudder_max_deg: f64,
 }
 
+/// Piston engine (`[engine]`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EngineFile {
     /// Sea-level shaft power at full throttle and rated speed (W).
     pub max_power_w: f64,
+    /// Rated engine speed (rev/min).
     pub rated_rpm: f64,
     /// Fraction of full-throttle torque delivered at throttle 0.
     pub idle_torque_fraction: f64,
@@ -112,9 +161,11 @@ pub struct EngineFile {
     pub power_time_constant_s: f64,
 }
 
+/// Fixed-pitch propeller (`[propeller]`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PropellerFile {
+    /// Propeller diameter D (m).
     pub diameter_m: f64,
     /// Rotating inertia of propeller and engine (kg·m²).
     pub inertia_kgm2: f64,
@@ -209,6 +260,7 @@ impl AircraftModel {
         Self::from_toml(&Source::new(name, &text))
     }
 
+    /// Parse and check an aircraft file's text; errors name the field and line.
     pub fn from_toml(source: &Source) -> Result<Self, InputError> {
         let file: AircraftFile = source.parse()?;
         let c = source.checker();

@@ -15,8 +15,10 @@ use std::f64::consts::TAU;
 /// Propeller speed below which the advance ratio is evaluated at this speed (rev/s).
 const MIN_PROP_SPEED_RPS: f64 = 1.0;
 
+/// Propeller thrust and the engine and propeller state derivatives at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PropulsionOutput {
+    /// Propeller thrust T = C_T(J) ρ n² D⁴ (N), along body x.
     pub thrust_n: f64,
     /// Time derivative of the propeller speed (rev/s²).
     pub prop_speed_dot_rps2: f64,

@@ -12,7 +12,9 @@ use nalgebra::{Matrix4, UnitQuaternion, Vector3, Vector4};
 /// A trimmed start: the state and the controls that hold it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Trim {
+    /// The trimmed state (wings level, flight-path angle 0).
     pub state: AircraftState,
+    /// The controls that hold it (elevator and throttle; aileron and rudder centred).
     pub controls: Controls,
 }
 

@@ -13,6 +13,7 @@ pub struct Series {
 }
 
 impl Series {
+    /// An empty series keeping at least the last `span` points.
     pub fn new(span: usize) -> Self {
         Series {
             points: Vec::with_capacity(2 * span.max(1)),
@@ -20,6 +21,7 @@ impl Series {
         }
     }
 
+    /// Append the point `(t, v)`.
     pub fn push(&mut self, t: f64, v: f64) {
         if self.points.len() >= 2 * self.span {
             self.points.drain(..self.span);
@@ -32,6 +34,7 @@ impl Series {
         &self.points
     }
 
+    /// Drop every point.
     pub fn clear(&mut self) {
         self.points.clear();
     }

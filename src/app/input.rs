@@ -8,6 +8,7 @@ use crate::config::Source;
 use crate::error::InputError;
 use serde::{Deserialize, Serialize};
 
+/// The built-in `controls/default.toml`.
 pub const DEFAULT_CONTROLS: &str = include_str!("../../controls/default.toml");
 
 pub use crate::scenario::script::ControlName;
@@ -18,7 +19,9 @@ pub use crate::scenario::script::ControlName;
 pub struct AxisMapping {
     /// gilrs axis name (`LeftStickX`, …).
     pub axis: String,
+    /// The control it moves.
     pub control: ControlName,
+    /// Reverse the axis.
     #[serde(default)]
     pub invert: bool,
     /// Cubic expo 0…1: `y = (1 − e)x + e x³`.
@@ -31,18 +34,24 @@ pub struct AxisMapping {
     pub bipolar_throttle: bool,
 }
 
+/// The `[joystick]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JoystickConfig {
+    /// Dead zone of every axis (fraction of full travel).
     pub deadzone: f64,
+    /// The mapped axes.
     #[serde(default)]
     pub axis: Vec<AxisMapping>,
 }
 
+/// The `[keyboard]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KeyboardConfig {
+    /// How fast a held key deflects a control surface (full travel per second).
     pub surface_rate_per_s: f64,
+    /// How fast a held key moves the throttle (full travel per second).
     pub throttle_rate_per_s: f64,
 }
 
@@ -50,11 +59,14 @@ pub struct KeyboardConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlsConfig {
+    /// Joystick axes.
     pub joystick: JoystickConfig,
+    /// Keyboard rates.
     pub keyboard: KeyboardConfig,
 }
 
 impl ControlsConfig {
+    /// Load a controls file, or the built-in one for `None`.
     pub fn load(path: Option<&str>) -> Result<Self, InputError> {
         match path {
             None => Self::from_toml(&Source::new("built-in controls", DEFAULT_CONTROLS)),
@@ -66,6 +78,7 @@ impl ControlsConfig {
         }
     }
 
+    /// Parse and check a controls file.
     pub fn from_toml(source: &Source) -> Result<Self, InputError> {
         let c: ControlsConfig = source.parse()?;
         let check = source.checker();
@@ -115,13 +128,21 @@ pub fn shape_axis(raw: f64, deadzone: f64, expo: f64, invert: bool) -> f64 {
 /// Keys held this frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct KeyState {
+    /// Nose down (elevator forward).
     pub push: bool,
+    /// Nose up (elevator back).
     pub pull: bool,
+    /// Aileron left.
     pub roll_left: bool,
+    /// Aileron right.
     pub roll_right: bool,
+    /// Rudder left.
     pub yaw_left: bool,
+    /// Rudder right.
     pub yaw_right: bool,
+    /// More throttle.
     pub throttle_up: bool,
+    /// Less throttle.
     pub throttle_down: bool,
 }
 
@@ -130,6 +151,7 @@ pub struct KeyState {
 pub enum StickStatus {
     /// No stick was ever seen: keyboard only.
     None,
+    /// This stick is in use.
     Connected(String),
     /// The stick went away: controls hold their trimmed values until it returns.
     Lost(String),
@@ -138,11 +160,13 @@ pub enum StickStatus {
 /// The mapping layer's state.
 #[derive(Debug, Clone)]
 pub struct InputMapper {
+    /// The mapping.
     pub config: ControlsConfig,
     trim: Controls,
     axes: Vec<(String, f64)>,
     key_offsets: [f64; 3],
     throttle: f64,
+    /// Whether a stick is there.
     pub stick: StickStatus,
 }
 
@@ -155,6 +179,7 @@ fn approach(value: f64, target: f64, step: f64) -> f64 {
 }
 
 impl InputMapper {
+    /// Controls at `trim` until input moves them.
     pub fn new(config: ControlsConfig, trim: Controls) -> Self {
         InputMapper {
             config,
@@ -173,14 +198,17 @@ impl InputMapper {
         self.key_offsets = [0.0; 3];
     }
 
+    /// The trimmed controls.
     pub fn trim(&self) -> Controls {
         self.trim
     }
 
+    /// A stick named `name` is in use.
     pub fn stick_connected(&mut self, name: &str) {
         self.stick = StickStatus::Connected(name.to_string());
     }
 
+    /// The stick in use went away: hold the trimmed controls.
     pub fn stick_disconnected(&mut self) {
         let name = match &self.stick {
             StickStatus::Connected(n) | StickStatus::Lost(n) => n.clone(),

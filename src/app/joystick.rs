@@ -3,6 +3,7 @@
 
 use super::input::InputMapper;
 
+/// The joystick input: gilrs and the stick in use.
 pub struct Joystick {
     gilrs: Option<gilrs::Gilrs>,
     active: Option<gilrs::GamepadId>,
@@ -11,6 +12,7 @@ pub struct Joystick {
 }
 
 impl Joystick {
+    /// Open gilrs and use the first stick already connected, if any.
     pub fn new(mapper: &mut InputMapper) -> Self {
         match gilrs::Gilrs::new() {
             Ok(gilrs) => {

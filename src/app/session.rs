@@ -16,18 +16,26 @@ use std::collections::VecDeque;
 pub const PLOT_HZ: f64 = 10.0;
 /// Rate of recorded rows and of the live metrics (Hz), as the `run` CSV's default.
 pub const RECORD_HZ: f64 = 100.0;
+/// Length of the plot histories and of the live metrics' window (s).
 pub const HISTORY_S: f64 = 60.0;
 /// Wall time beyond which the session stops catching up and drops time (s).
 pub const MAX_CATCH_UP_S: f64 = 0.25;
 
 /// Plot series of one lane (what the platform delivers).
 pub struct LaneHistory {
+    /// Felt specific force x, y, z at the head, cab axes (m/s²).
     pub sim_f: [Series; 3],
+    /// Felt body rates p, q, r (rad/s).
     pub sim_w: [Series; 3],
+    /// High-passed (onset) acceleration command x, y, z (m/s²).
     pub hp_accel: [Series; 3],
+    /// Tilt-coordination roll, pitch (rad).
     pub tilt: [Series; 2],
+    /// Tilt-coordination rate roll, pitch (rad/s).
     pub tilt_rate: [Series; 2],
+    /// High-passed Euler-angle rates roll, pitch, yaw (rad/s).
     pub hp_rate: [Series; 3],
+    /// Leg lengths 1…6 (m).
     pub legs: [Series; 6],
 }
 
@@ -65,7 +73,9 @@ impl LaneHistory {
 
 /// Plot series of the aircraft (what the pilot would feel in the aircraft).
 pub struct AircraftHistory {
+    /// Specific force x, y, z at the pilot's head, body axes (m/s²).
     pub f: [Series; 3],
+    /// Body rates p, q, r (rad/s).
     pub w: [Series; 3],
 }
 
@@ -493,7 +503,7 @@ mod tests {
             assert!(
                 (s.t_s() - 10.0).abs() < 2e-3,
                 "{fps} fps: sim time {}",
-                s.t_s
+                s.t_s()
             );
             assert!(
                 (s.sim_rate_hz() - 1000.0).abs() < 10.0,

@@ -12,9 +12,12 @@
 
 use nalgebra::DMatrix;
 
+/// The stabilising solution of the CARE and its feedback gain.
 #[derive(Debug, Clone)]
 pub struct CareSolution {
+    /// Stabilising solution P (symmetric).
     pub p: DMatrix<f64>,
+    /// Optimal feedback gain `K = R⁻¹(BᵀP + Nᵀ)` (control `u = −Kx`).
     pub k: DMatrix<f64>,
     /// `‖residual‖_F / (‖AᵀP‖_F + ‖PA‖_F + ‖(PB+N)R⁻¹(BᵀP+Nᵀ)‖_F + ‖Q‖_F)`.
     pub relative_residual: f64,

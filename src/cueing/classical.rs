@@ -29,11 +29,15 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HorizontalAxisParams {
+    /// Natural frequency ωₙ of the translational high-pass (rad/s).
     pub hp_wn_radps: f64,
+    /// Damping ratio ζ of the translational high-pass.
     pub hp_zeta: f64,
     /// Extra first-order washout break ω_b of the 3rd-order high-pass (rad/s).
     pub hp_wb_radps: f64,
+    /// Natural frequency ωₙ of the tilt-coordination low-pass (rad/s).
     pub lp_wn_radps: f64,
+    /// Damping ratio ζ of the tilt-coordination low-pass.
     pub lp_zeta: f64,
 }
 
@@ -41,8 +45,11 @@ pub struct HorizontalAxisParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HeaveAxisParams {
+    /// Natural frequency ωₙ of the translational high-pass (rad/s).
     pub hp_wn_radps: f64,
+    /// Damping ratio ζ of the translational high-pass.
     pub hp_zeta: f64,
+    /// Extra first-order washout break ω_b of the 3rd-order high-pass (rad/s).
     pub hp_wb_radps: f64,
 }
 
@@ -50,6 +57,7 @@ pub struct HeaveAxisParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RotationalAxisParams {
+    /// Break frequency ω_b of the high-pass `s/(s + ω_b)` (rad/s).
     pub hp_wn_radps: f64,
 }
 
@@ -70,11 +78,17 @@ pub struct ClassicalParams {
     pub tilt_rate_limit_radps: f64,
     /// Order of the translational high-pass: 2 or 3. `None`: the algorithm's default.
     pub hp_order: Option<u8>,
+    /// Surge: high-pass, and the low-pass of the pitch tilt coordination.
     pub x: HorizontalAxisParams,
+    /// Sway: high-pass, and the low-pass of the roll tilt coordination.
     pub y: HorizontalAxisParams,
+    /// Heave high-pass.
     pub z: HeaveAxisParams,
+    /// Roll-rate high-pass.
     pub roll: RotationalAxisParams,
+    /// Pitch-rate high-pass.
     pub pitch: RotationalAxisParams,
+    /// Yaw-rate high-pass.
     pub yaw: RotationalAxisParams,
     /// The dead-zone washout block; `None`: the algorithm's default (on only for `deadzone`).
     pub deadzone: Option<DeadZoneParams>,
@@ -248,6 +262,8 @@ pub fn build(params: ClassicalParams, dt_s: f64) -> Box<dyn CueingAlgorithm> {
 }
 
 impl<const N: usize> Classical<N> {
+    /// Discretise every filter for the step `dt_s` (s); the state starts at zero (call
+    /// `reset` before the first step).
     pub fn new(params: ClassicalParams, dt_s: f64) -> Self {
         let p = &params;
         Classical {

@@ -33,15 +33,20 @@ impl Default for DeadZoneParams {
 /// One axis: displacement and velocity of the platform from this block's output.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DeadZoneAxis {
+    /// Displacement from neutral (m).
     pub position_m: f64,
+    /// Velocity (m/s).
     pub velocity_mps: f64,
 }
 
 /// Output of one step of one axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DeadZoneStep {
+    /// Displacement from neutral at the end of the step (m).
     pub position_m: f64,
+    /// Velocity at the end of the step (m/s).
     pub velocity_mps: f64,
+    /// Acceleration held over the step: the command, or the return profile's (m/s²).
     pub accel_mps2: f64,
     /// True while the restoring profile is in charge.
     pub returning: bool,
@@ -76,6 +81,9 @@ fn return_accel_toward(x: f64, w: f64, a_max: f64, h: f64) -> f64 {
 }
 
 impl DeadZoneAxis {
+    /// Advance one step of `dt_s` (s): the commanded acceleration (m/s²) passes while
+    /// `|a_S| > a_th`, else the return profile acts; the acceleration is held constant over
+    /// the step and integrated twice.
     pub fn step(
         &mut self,
         commanded_mps2: f64,

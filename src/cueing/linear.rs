@@ -11,9 +11,13 @@ use nalgebra::{SMatrix, SVector};
 /// A continuous system's matrices with N states, M inputs, P outputs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Continuous<const N: usize, const M: usize, const P: usize> {
+    /// State matrix A (N×N).
     pub a: SMatrix<f64, N, N>,
+    /// Input matrix B (N×M).
     pub b: SMatrix<f64, N, M>,
+    /// Output matrix C (P×N).
     pub c: SMatrix<f64, P, N>,
+    /// Feedthrough matrix D (P×M).
     pub d: SMatrix<f64, P, M>,
 }
 
@@ -29,6 +33,7 @@ impl<const N: usize, const M: usize, const P: usize> Continuous<N, M, P> {
 /// The discretised system with its state and the previous input.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Discrete<const N: usize, const M: usize, const P: usize> {
+    /// The continuous system it was discretised from.
     pub continuous: Continuous<N, M, P>,
     a_d: SMatrix<f64, N, N>,
     b_d: SMatrix<f64, N, M>,
@@ -76,6 +81,7 @@ impl<const N: usize, const M: usize, const P: usize> Discrete<N, M, P> {
         self.continuous.c * self.x + self.continuous.d * u
     }
 
+    /// The current state x[k].
     pub fn state(&self) -> &SVector<f64, N> {
         &self.x
     }

@@ -35,6 +35,7 @@ impl MotionSample {
         rates_radps: Vector3::new(0.0, 0.0, 0.0),
     };
 
+    /// Whether every component of the specific force and the rates is finite.
     pub fn is_finite(&self) -> bool {
         self.specific_force_mps2.iter().all(|v| v.is_finite())
             && self.rates_radps.iter().all(|v| v.is_finite())
@@ -59,6 +60,7 @@ pub struct ChannelSignals {
 pub struct CueOutput {
     /// Platform pose relative to neutral, base frame.
     pub pose: Pose,
+    /// Internal channel signals of this step, for plots.
     pub channels: ChannelSignals,
 }
 

@@ -36,11 +36,15 @@ pub struct CoupledWeights {
     pub q_rate: f64,
     /// R_d on ∫x (m·s)⁻², x (m⁻²), ẋ ((m/s)⁻²), tilt angle (rad⁻²).
     pub rd_position_integral: f64,
+    /// R_d on the platform displacement x (m⁻²).
     pub rd_position: f64,
+    /// R_d on the platform velocity ẋ ((m/s)⁻²).
     pub rd_velocity: f64,
+    /// R_d on the platform tilt angle (rad⁻²).
     pub rd_angle: f64,
     /// R on the platform acceleration ((m/s²)⁻²) and angular rate ((rad/s)⁻²) commands.
     pub r_accel: f64,
+    /// R on the platform angular-rate command ((rad/s)⁻²).
     pub r_rate: f64,
 }
 
@@ -63,10 +67,15 @@ impl Default for CoupledWeights {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HeaveWeights {
+    /// Q on the perceived vertical specific-force error ((m/s²)⁻²).
     pub q_force: f64,
+    /// R_d on the heave displacement integral ∫z ((m·s)⁻²).
     pub rd_position_integral: f64,
+    /// R_d on the heave displacement z (m⁻²).
     pub rd_position: f64,
+    /// R_d on the heave velocity ż ((m/s)⁻²).
     pub rd_velocity: f64,
+    /// R on the heave acceleration command z̈ ((m/s²)⁻²).
     pub r_accel: f64,
 }
 
@@ -86,9 +95,13 @@ impl Default for HeaveWeights {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct YawWeights {
+    /// Q on the perceived yaw-rate error ((rad/s)⁻²).
     pub q_rate: f64,
+    /// R_d on the yaw angle integral ∫ψ ((rad·s)⁻²).
     pub rd_angle_integral: f64,
+    /// R_d on the yaw angle ψ (rad⁻²).
     pub rd_angle: f64,
+    /// R on the yaw-rate command ψ̇ ((rad/s)⁻²).
     pub r_rate: f64,
 }
 
@@ -107,19 +120,31 @@ impl Default for YawWeights {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptimalParams {
+    /// Scale of the specific force's departure from 1 g.
     pub scale: f64,
+    /// Scale of the body rates.
     pub rotational_scale: f64,
+    /// Limit of the scaled specific-force departure, per axis (m/s²).
     pub specific_force_limit_mps2: f64,
+    /// Limit of the scaled body rates, per axis (rad/s).
     pub angular_rate_limit_radps: f64,
     /// Break frequency γ of the first-order input (aircraft motion) model (rad/s).
     pub input_bandwidth_radps: f64,
+    /// Otolith model, shared by the surge, sway and heave channels.
     pub otolith: OtolithParams,
+    /// Semicircular-canal model of the roll axis.
     pub canal_roll: CanalParams,
+    /// Semicircular-canal model of the pitch axis.
     pub canal_pitch: CanalParams,
+    /// Semicircular-canal model of the yaw axis.
     pub canal_yaw: CanalParams,
+    /// Weights of the longitudinal channel (surge + pitch).
     pub surge: CoupledWeights,
+    /// Weights of the lateral channel (sway + roll).
     pub sway: CoupledWeights,
+    /// Weights of the heave channel.
     pub heave: HeaveWeights,
+    /// Weights of the yaw channel.
     pub yaw: YawWeights,
 }
 
@@ -144,6 +169,7 @@ impl Default for OptimalParams {
 }
 
 impl OptimalParams {
+    /// Check every value; `prefix` is the TOML table these came from (for error places).
     pub fn validate(&self, c: &Checker, prefix: &str) -> Result<(), InputError> {
         super::param_table::check_all(&super::param_table::optimal(), self, c, prefix)
     }
@@ -180,6 +206,8 @@ pub struct Optimal {
 }
 
 impl Optimal {
+    /// Design the four channels (LQR) and discretise their washout filters for the step
+    /// `dt_s` (s); fails when a channel has no accurate, stabilising solution.
     pub fn new(params: OptimalParams, dt_s: f64) -> Result<Self, DesignError> {
         let designs = design(&params)?;
         let worst_residual = designs
@@ -211,6 +239,7 @@ impl Optimal {
         })
     }
 
+    /// Largest relative CARE residual over the four channels.
     pub fn worst_residual(&self) -> f64 {
         self.worst_residual
     }

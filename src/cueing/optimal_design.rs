@@ -13,21 +13,33 @@ use serde::Serialize;
 /// The LQR problem of one channel and its solution.
 #[derive(Debug, Clone)]
 pub struct ChannelDesign {
+    /// Channel name (`longitudinal (surge + pitch)`, `lateral (sway + roll)`, `heave`, `yaw`).
     pub name: &'static str,
     /// The parameter-file weights of this channel (`optimal.surge.q_force = 1, …`).
     pub weights: String,
+    /// System matrix A of the augmented state `x = [x_e, x_d, x_n]` (sensation error,
+    /// platform, input model).
     pub a: DMatrix<f64>,
+    /// Control matrix B (control δ).
     pub b: DMatrix<f64>,
+    /// State weight `Q = diag(C_vᵀ Q_e C_v, R_d, 0)`.
     pub q: DMatrix<f64>,
+    /// Control weight R (diagonal).
     pub r: DMatrix<f64>,
+    /// Cross weight N; `None`: zero.
     pub n: Option<DMatrix<f64>>,
+    /// The CARE solution P and the gain K.
     pub solution: CareSolution,
+    /// Eigenvalues of the closed loop `A − BK` as (real, imaginary) (rad/s).
     pub closed_loop_eigenvalues: Vec<(f64, f64)>,
     /// The washout filter `W(s)`: input `u` (aircraft motion), output
-    /// `[platform states selected by the channel…, δ…]`.
+    /// `[platform states selected by the channel…, δ…]`. State matrix `A_z − B_z K_z`.
     pub filter_a: DMatrix<f64>,
+    /// Input matrix of `W(s)`: `H − B_z K_n`.
     pub filter_b: DMatrix<f64>,
+    /// Output matrix of `W(s)`: selected platform states, then `−K_z`.
     pub filter_c: DMatrix<f64>,
+    /// Feedthrough of `W(s)`: zero rows, then `−K_n`.
     pub filter_d: DMatrix<f64>,
 }
 

@@ -121,7 +121,9 @@ pub const THIRD_ORDER_WB_RADPS: [f64; 3] = [0.5, 1.0, 1.0];
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum AlgorithmParams {
+    /// The classical family (`classical`, `classical-3rd`, `deadzone`).
     Classical(ClassicalParams),
+    /// The optimal (LQR) algorithm.
     Optimal(OptimalParams),
 }
 

@@ -31,6 +31,8 @@ pub struct SwitchableCueing {
 }
 
 impl SwitchableCueing {
+    /// Wrap `algorithm`, discretised for the step `dt_s` (s), with the default hand-over
+    /// rate [`DEFAULT_HANDOVER_RADPS`].
     pub fn new(algorithm: Box<dyn CueingAlgorithm>, dt_s: f64) -> Self {
         SwitchableCueing {
             algorithm,
@@ -43,6 +45,7 @@ impl SwitchableCueing {
         }
     }
 
+    /// Put the current algorithm at rest for `input` and drop any hand-over in progress.
     pub fn reset(&mut self, input: &MotionSample) -> CueOutput {
         self.handover = None;
         self.last = self.algorithm.reset(input);
@@ -64,10 +67,12 @@ impl SwitchableCueing {
         self.algorithm = algorithm;
     }
 
+    /// The algorithm running now.
     pub fn algorithm(&self) -> &dyn CueingAlgorithm {
         self.algorithm.as_ref()
     }
 
+    /// Advance one step: the algorithm's output plus the decaying hand-over offset.
     pub fn step(&mut self, input: &MotionSample) -> CueOutput {
         let mut out = self.algorithm.step(input);
         if let Some(h) = &mut self.handover {

@@ -14,9 +14,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OtolithParams {
+    /// Gain K (dimensionless).
     pub gain: f64,
+    /// Lead time constant τ_A (s).
     pub tau_a_s: f64,
+    /// Long lag time constant τ_L (s).
     pub tau_l_s: f64,
+    /// Short lag time constant τ_S (s).
     pub tau_s_s: f64,
 }
 
@@ -35,8 +39,11 @@ impl Default for OtolithParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CanalParams {
+    /// Long time constant T_L (s).
     pub tau_l_s: f64,
+    /// Short time constant T_S (s).
     pub tau_s_s: f64,
+    /// Adaptation time constant T_a (s).
     pub tau_a_s: f64,
 }
 
@@ -64,9 +71,13 @@ impl CanalParams {
 /// A single-input single-output continuous system (A, B, C, D).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Siso {
+    /// State matrix A (n×n).
     pub a: DMatrix<f64>,
+    /// Input matrix B (n×1).
     pub b: DMatrix<f64>,
+    /// Output matrix C (1×n).
     pub c: DMatrix<f64>,
+    /// Feedthrough D.
     pub d: f64,
 }
 
@@ -95,6 +106,7 @@ impl Siso {
         Siso { a, b, c, d: 0.0 }
     }
 
+    /// Number of states n.
     pub fn order(&self) -> usize {
         self.a.nrows()
     }

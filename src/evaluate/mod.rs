@@ -41,14 +41,22 @@ impl Default for Thresholds {
     }
 }
 
-/// Perceived-motion comparison of one axis.
+/// Perceived-motion comparison of one axis. Errors are in the axis's unit: m/s² for
+/// specific force, rad/s for angular rate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AxisMetrics {
+    /// RMS of the perceived difference, platform − aircraft.
     pub rms_error: f64,
+    /// Largest |platform − aircraft| of the perceived signals.
     pub peak_error: f64,
+    /// Pearson correlation of the perceived signals (−1 … 1).
     pub correlation: f64,
+    /// Time the platform cue is above threshold with the opposite sign (s).
     pub false_cue_s: f64,
+    /// Time the aircraft cue is above threshold and the platform's below it (s).
     pub missing_cue_s: f64,
+    /// Delay of the platform cue behind the aircraft's that maximises the cross-correlation,
+    /// searched up to 2 s (s).
     pub lag_s: f64,
 }
 
@@ -57,12 +65,15 @@ pub struct AxisMetrics {
 pub struct WorkspaceMetrics {
     /// Peak and RMS stroke use per leg, % of the stroke from mid-stroke (100 = at a limit).
     pub peak_stroke_use_pct: [f64; 6],
+    /// RMS stroke use per leg, % of the stroke from mid-stroke.
     pub rms_stroke_use_pct: [f64; 6],
     /// Smallest distance of any leg to a length limit (m).
     pub min_margin_m: f64,
     /// Time the limiter acted (s).
     pub limited_s: f64,
+    /// Largest leg speed of any leg, by finite differences at the row rate (m/s).
     pub peak_leg_speed_mps: f64,
+    /// Largest leg acceleration of any leg, by second differences at the row rate (m/s²).
     pub peak_leg_accel_mps2: f64,
     /// Time from the largest displacement until the platform stays within 1 cm and 0.5° of
     /// its final pose (s); `None` when it never settles within the run.
@@ -76,6 +87,7 @@ pub struct Metrics {
     pub specific_force: [AxisMetrics; 3],
     /// roll, pitch, yaw.
     pub rate: [AxisMetrics; 3],
+    /// How the rig was used.
     pub workspace: WorkspaceMetrics,
 }
 

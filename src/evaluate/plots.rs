@@ -12,12 +12,17 @@ use std::path::Path;
 
 /// One line of a chart.
 pub struct Trace {
+    /// Legend entry.
     pub name: String,
+    /// Line colour.
     pub color: RGBColor,
+    /// (time (s), value) pairs, in the chart's y unit.
     pub points: Vec<(f64, f64)>,
 }
 
+/// Line colour of the aircraft's signals (near-black).
 pub const AIRCRAFT: RGBColor = RGBColor(20, 20, 20);
+/// Line colours of the algorithms (and legs), cycled in order (matplotlib's tab10).
 pub const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),

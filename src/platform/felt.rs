@@ -12,10 +12,14 @@ use nalgebra::{Matrix3, Vector3};
 /// Specific force (m/s²) and angular rate (rad/s) felt at the head, cab axes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FeltMotion {
+    /// Specific force `f_sim = Rᵀ(ḧ − g)` at the head, cab axes (m/s²).
     pub specific_force_mps2: Vector3<f64>,
+    /// Cab body rates (p, q, r) (rad/s).
     pub rates_radps: Vector3<f64>,
 }
 
+/// Tracks the head position and the pose over the last steps to difference them into
+/// [`FeltMotion`].
 #[derive(Debug, Clone)]
 pub struct FeltMotionTracker {
     dt_s: f64,

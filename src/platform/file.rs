@@ -17,10 +17,15 @@ pub const BUILT_IN: &[(&str, &str)] = &[("default", include_str!("../../platform
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RadialGeometry {
+    /// Radius of the base-joint circle (m).
     pub base_radius_m: f64,
+    /// Radius of the top-joint circle (m).
     pub top_radius_m: f64,
+    /// Angle s_b between the two base joints of a pair (rad).
     pub base_pair_separation_rad: f64,
+    /// Angle s_t between the two top joints of a pair (rad).
     pub top_pair_separation_rad: f64,
+    /// Azimuth T_0 of the first top pair's centre (degrees).
     pub top_first_pair_azimuth_deg: f64,
 }
 
@@ -29,26 +34,42 @@ pub struct RadialGeometry {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointList {
+    /// Base joints, base frame (m).
     pub base_joints_m: [[f64; 3]; 6],
+    /// Top joints, cab frame (m).
     pub top_joints_m: [[f64; 3]; 6],
 }
 
+/// One platform file (`platforms/*.toml`) as written, before conversion to a [`Rig`].
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformFile {
+    /// The platform's name.
     pub name: String,
+    /// Free text about the platform (optional).
     #[serde(default)]
     pub description: String,
+    /// Shortest leg length (m).
     pub leg_min_m: f64,
+    /// Longest leg length (m).
     pub leg_max_m: f64,
+    /// Distance from either length limit the limiter keeps (m); 0 if omitted.
     #[serde(default)]
     pub leg_margin_m: f64,
+    /// Largest leg speed (m/s); none if omitted.
     pub leg_max_speed_mps: Option<f64>,
+    /// Largest base-joint angle, leg from vertical (degrees).
     pub base_joint_max_angle_deg: f64,
+    /// Largest top-joint angle, leg's deviation from perpendicular to the joint's radial
+    /// direction (degrees).
     pub top_joint_max_angle_deg: f64,
+    /// Height of the cab origin above the base at neutral (m).
     pub neutral_height_m: f64,
+    /// Pilot's head, cab frame (m).
     pub pilot_head_m: [f64; 3],
+    /// Joints from radii and pair angles; exactly one of `radial` and `joints`.
     pub radial: Option<RadialGeometry>,
+    /// Joints listed directly; exactly one of `radial` and `joints`.
     pub joints: Option<JointList>,
 }
 
@@ -57,6 +78,7 @@ fn on_circle(radius: f64, azimuth_rad: f64) -> Vector3<f64> {
 }
 
 impl RadialGeometry {
+    /// (base joints in the base frame, top joints in the cab frame) (m).
     pub fn joints(&self) -> ([Vector3<f64>; 6], [Vector3<f64>; 6]) {
         let sixty = 60f64.to_radians();
         let mut base = [Vector3::zeros(); 6];
@@ -83,6 +105,8 @@ impl Rig {
         Self::from_toml(&Source::new(name, &text))
     }
 
+    /// Parse and check a platform file's text, including that the neutral pose is inside
+    /// the workspace.
     pub fn from_toml(source: &Source) -> Result<Self, InputError> {
         let file: PlatformFile = source.parse()?;
         let c = source.checker();

@@ -15,6 +15,7 @@ use crate::frames::Pose;
 /// Why a pose is outside the workspace.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Violation {
+    /// A pose component is NaN or infinite.
     NotFinite,
     /// Leg (0-based) length (m).
     LegLength(usize, f64),
@@ -89,7 +90,9 @@ pub fn check(rig: &Rig, pose: &Pose) -> Result<[f64; 6], Violation> {
 /// Result of limiting one command.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limited {
+    /// The pose let through, relative to neutral, base frame.
     pub pose: Pose,
+    /// Its six leg lengths (m).
     pub lengths_m: [f64; 6],
     /// True when the command was changed.
     pub limited: bool,
@@ -129,6 +132,8 @@ pub struct WorkspaceLimiter {
 }
 
 impl WorkspaceLimiter {
+    /// A limiter for the step `dt_s` (s) that starts at `start`, or at neutral when `start`
+    /// is outside the workspace.
     pub fn new(rig: &Rig, start: &Pose, dt_s: f64) -> Self {
         let start = if check(rig, start).is_ok() {
             *start

@@ -12,6 +12,7 @@ pub struct OrbitCamera {
     pub azimuth_deg: f64,
     /// Elevation of the eye above the horizontal (deg).
     pub elevation_deg: f64,
+    /// Distance of the eye from the target (m).
     pub distance_m: f64,
     /// Point looked at, base frame (m).
     pub target_m: [f64; 3],
@@ -32,6 +33,7 @@ impl Default for OrbitCamera {
 }
 
 impl OrbitCamera {
+    /// Eye position, base frame (m).
     pub fn eye_m(&self) -> Vector3<f64> {
         let (az, el) = (
             self.azimuth_deg.to_radians(),

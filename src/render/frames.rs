@@ -17,9 +17,13 @@ use std::path::{Path, PathBuf};
 /// Settings of the frame writer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameSettings {
+    /// Frames per second of simulated time (1/s).
     pub fps: f64,
+    /// Width of each lane's frame (px).
     pub width: u32,
+    /// Height of each lane's frame (px).
     pub height: u32,
+    /// The camera every frame is drawn from.
     pub camera: OrbitCamera,
     /// 1 or 4.
     pub msaa_samples: u32,
@@ -126,8 +130,10 @@ pub fn write_png(path: &Path, img: &RgbaImage) -> Result<(), String> {
 /// Errors of the frame writer.
 #[derive(Debug, thiserror::Error)]
 pub enum FramesError {
+    /// Offscreen rendering failed.
     #[error(transparent)]
     Render(#[from] RenderError),
+    /// Writing a file or folder failed (the message names the path).
     #[error("{0}")]
     Io(String),
 }

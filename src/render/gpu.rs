@@ -40,7 +40,9 @@ struct Targets {
 /// A colour texture view to draw into and its size in pixels.
 #[derive(Clone, Copy)]
 pub struct Target<'a> {
+    /// The single-sampled colour view; with multisampling the renderer resolves into it.
     pub view: &'a wgpu::TextureView,
+    /// Its size (width, height) (px).
     pub size: (u32, u32),
 }
 
@@ -254,6 +256,7 @@ impl SceneRenderer {
         }
     }
 
+    /// The colour format this renderer's pipelines draw into.
     pub fn format(&self) -> wgpu::TextureFormat {
         self.format
     }

@@ -8,14 +8,18 @@ use bytemuck::{Pod, Zeroable};
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct Vertex {
+    /// Position, mesh space.
     pub position: [f32; 3],
+    /// Unit outward normal (the colour for grid lines, see [`grid_lines`]).
     pub normal: [f32; 3],
 }
 
 /// Indexed triangle mesh.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Mesh {
+    /// The vertices.
     pub vertices: Vec<Vertex>,
+    /// Triangle list: three vertex indices per triangle, counter-clockwise seen from outside.
     pub indices: Vec<u32>,
 }
 

@@ -8,12 +8,15 @@ use super::scene::Item;
 /// Why offscreen rendering is unavailable.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
+    /// No graphics adapter could be found.
     #[error(
         "no graphics adapter found (install a Vulkan or OpenGL driver; software ones such as mesa's lavapipe or llvmpipe work): {0}"
     )]
     NoAdapter(String),
+    /// The adapter's device could not be opened.
     #[error("cannot open the graphics device: {0}")]
     Device(String),
+    /// Copying or mapping the rendered frame failed.
     #[error("reading the frame back failed: {0}")]
     Readback(String),
 }
@@ -24,14 +27,19 @@ pub type Frame = image::RgbaImage;
 /// What adapter was used.
 #[derive(Debug, Clone)]
 pub struct AdapterDescription {
+    /// Adapter (GPU or software renderer) name.
     pub name: String,
+    /// Graphics backend (`Vulkan`, `Gl`, …).
     pub backend: String,
+    /// Device type (`DiscreteGpu`, `Cpu`, …).
     pub device_type: String,
 }
 
+/// An own wgpu device with a colour target of fixed size, rendering scenes into images.
 pub struct Offscreen {
     device: wgpu::Device,
     queue: wgpu::Queue,
+    /// The adapter the device was opened on.
     pub adapter: AdapterDescription,
     renderer: SceneRenderer,
     size: (u32, u32),
@@ -132,6 +140,7 @@ impl Offscreen {
         (texture, view, readback, padded)
     }
 
+    /// Frame size (width, height) (px).
     pub fn size(&self) -> (u32, u32) {
         self.size
     }

@@ -9,8 +9,11 @@ use nalgebra::{Matrix3, Matrix4, Rotation3, Vector3};
 /// Which primitive mesh an instance uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Shape {
+    /// [`super::mesh::cylinder`]: radius 1, axis along z from 0 to 1.
     Cylinder,
+    /// [`super::mesh::cube`]: edge 1, centred on the origin.
     Cube,
+    /// [`super::mesh::sphere`]: radius 1.
     Sphere,
 }
 
@@ -18,30 +21,38 @@ pub enum Shape {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct Instance {
+    /// Model matrix `world_from_mesh`, column-major (world = base frame, m).
     pub model: [[f32; 4]; 4],
     /// Inverse-transpose of the model's 3×3 part, columns padded to vec4.
     pub normal: [[f32; 4]; 3],
+    /// RGBA colour, each 0…1.
     pub color: [f32; 4],
 }
 
 /// A drawable item.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Item {
+    /// The primitive mesh to draw.
     pub shape: Shape,
+    /// Its placement and colour.
     pub instance: Instance,
 }
 
 /// The rig at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigState {
+    /// Platform pose relative to neutral, base frame.
     pub pose: Pose,
+    /// Leg lengths (m).
     pub legs_m: [f64; 6],
+    /// Whether the workspace limiter changed the command (legs drawn magenta).
     pub limited: bool,
     /// Aircraft attitude (roll, pitch) for the attitude indicator, if known.
     pub aircraft_attitude_rad: Option<(f64, f64)>,
 }
 
 impl RigState {
+    /// The rig at rest in the neutral pose, no aircraft attitude.
     pub fn neutral(rig: &Rig) -> RigState {
         RigState {
             pose: Pose::NEUTRAL,

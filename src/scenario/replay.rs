@@ -6,6 +6,8 @@ use crate::cueing::MotionSample;
 use crate::error::InputError;
 use nalgebra::Vector3;
 
+/// The columns a recorded-motion CSV must have: time (s), specific force at the head, body
+/// axes (m/s²), body rates (rad/s).
 pub const REQUIRED: [&str; 7] = [
     "t_s", "f_x_mps2", "f_y_mps2", "f_z_mps2", "p_radps", "q_radps", "r_radps",
 ];

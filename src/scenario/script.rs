@@ -18,6 +18,7 @@ use crate::config::Source;
 use crate::error::InputError;
 use serde::{Deserialize, Serialize};
 
+/// The scenario files built into the binary (name, file text).
 pub const BUILT_IN: &[(&str, &str)] = &[
     (
         "throttle-step",
@@ -28,40 +29,59 @@ pub const BUILT_IN: &[(&str, &str)] = &[
     ("pull-up", include_str!("../../scenarios/pull-up.toml")),
 ];
 
+/// The control an event sets (`control = "throttle"` in the file).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ControlName {
+    /// Throttle, 0 … 1.
     Throttle,
+    /// Elevator, −1 (pull) … +1 (push).
     Elevator,
+    /// Aileron, −1 (roll left) … +1 (roll right).
     Aileron,
+    /// Rudder, −1 (nose left) … +1 (nose right).
     Rudder,
 }
 
+/// The trimmed start (`[trim]`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrimFile {
+    /// Trim airspeed (m/s).
     pub airspeed_mps: f64,
+    /// Trim altitude (m).
     pub altitude_m: f64,
 }
 
+/// One control event (`[[event]]`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Event {
+    /// Time the event begins (s), within the scenario's duration.
     pub t_s: f64,
+    /// The control it sets.
     pub control: ControlName,
+    /// Absolute setting; exactly one of `value` and `delta`.
     pub value: Option<f64>,
+    /// Setting relative to the trim setting; exactly one of `value` and `delta`.
     pub delta: Option<f64>,
+    /// Time to reach the new setting linearly (s); 0 (a step) if omitted.
     #[serde(default)]
     pub ramp_s: f64,
 }
 
+/// A scripted flight: a trimmed start and control events over time.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
+    /// The scenario's name.
     pub name: String,
+    /// Free text about the scenario (optional).
     #[serde(default)]
     pub description: String,
+    /// Length of the flight (s).
     pub duration_s: f64,
+    /// The trimmed start.
     pub trim: TrimFile,
     #[serde(default)]
     /// Control events, in time order once loaded.
@@ -93,6 +113,7 @@ impl Scenario {
         Self::from_toml(&Source::new(name, &text))
     }
 
+    /// Parse and check a scenario file's text; events are sorted by time.
     pub fn from_toml(source: &Source) -> Result<Self, InputError> {
         let mut s: Scenario = source.parse()?;
         let c = source.checker();

@@ -81,7 +81,7 @@ impl<const N: usize, const M: usize, const P: usize> Discrete<N, M, P> {
         self.continuous.c * self.x + self.continuous.d * u
     }
 
-    /// The current state x[k].
+    /// The current state `x[k]`.
     pub fn state(&self) -> &SVector<f64, N> {
         &self.x
     }

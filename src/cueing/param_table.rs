@@ -408,154 +408,119 @@ pub fn optimal() -> Vec<Param<OptimalParams>> {
     t
 }
 
+/// The three time constants of one semicircular-canal model (s).
+macro_rules! canal_rows {
+    ($canal:ident, $name:literal) => {
+        [
+            Param::new(
+                concat!(stringify!($canal), ".tau_l_s"),
+                concat!($name, " canal τL"),
+                "s",
+                (1e-3, 1000.0),
+                |p: &mut OptimalParams| &mut p.$canal.tau_l_s,
+            ),
+            Param::new(
+                concat!(stringify!($canal), ".tau_s_s"),
+                concat!($name, " canal τs"),
+                "s",
+                (1e-3, 1000.0),
+                |p: &mut OptimalParams| &mut p.$canal.tau_s_s,
+            ),
+            Param::new(
+                concat!(stringify!($canal), ".tau_a_s"),
+                concat!($name, " canal τa"),
+                "s",
+                (1e-3, 1000.0),
+                |p: &mut OptimalParams| &mut p.$canal.tau_a_s,
+            ),
+        ]
+    };
+}
+
 fn canal_rows() -> Vec<Param<OptimalParams>> {
-    type P = Param<OptimalParams>;
-    vec![
-        P::new(
-            "canal_roll.tau_l_s",
-            "roll canal τL",
-            "s",
-            (1e-3, 1000.0),
-            |p| &mut p.canal_roll.tau_l_s,
-        ),
-        P::new(
-            "canal_roll.tau_s_s",
-            "roll canal τs",
-            "s",
-            (1e-3, 1000.0),
-            |p| &mut p.canal_roll.tau_s_s,
-        ),
-        P::new(
-            "canal_roll.tau_a_s",
-            "roll canal τa",
-            "s",
-            (1e-3, 1000.0),
-            |p| &mut p.canal_roll.tau_a_s,
-        ),
-        P::new(
-            "canal_pitch.tau_l_s",
-            "pitch canal τL",
-            "s",
-            (1e-3, 1000.0),
-            |p| &mut p.canal_pitch.tau_l_s,
-        ),
-        P::new(
-            "canal_pitch.tau_s_s",
-            "pitch canal τs",
-            "s",
-            (1e-3, 1000.0),
-            |p| &mut p.canal_pitch.tau_s_s,
-        ),
-        P::new(
-            "canal_pitch.tau_a_s",
-            "pitch canal τa",
-            "s",
-            (1e-3, 1000.0),
-            |p| &mut p.canal_pitch.tau_a_s,
-        ),
-        P::new(
-            "canal_yaw.tau_l_s",
-            "yaw canal τL",
-            "s",
-            (1e-3, 1000.0),
-            |p| &mut p.canal_yaw.tau_l_s,
-        ),
-        P::new(
-            "canal_yaw.tau_s_s",
-            "yaw canal τs",
-            "s",
-            (1e-3, 1000.0),
-            |p| &mut p.canal_yaw.tau_s_s,
-        ),
-        P::new(
-            "canal_yaw.tau_a_s",
-            "yaw canal τa",
-            "s",
-            (1e-3, 1000.0),
-            |p| &mut p.canal_yaw.tau_a_s,
-        ),
-    ]
+    let mut rows = Vec::with_capacity(9);
+    rows.extend(canal_rows!(canal_roll, "roll"));
+    rows.extend(canal_rows!(canal_pitch, "pitch"));
+    rows.extend(canal_rows!(canal_yaw, "yaw"));
+    rows
+}
+
+/// The weights of one coupled channel (`surge` or `sway`): Q on the perceived force and rate
+/// errors, R_d on ∫x, x, ẋ and the tilt angle, R on the acceleration and tilt-rate commands.
+macro_rules! coupled_rows {
+    ($channel:ident) => {
+        [
+            Param::new(
+                concat!(stringify!($channel), ".q_force"),
+                concat!(stringify!($channel), " Q force error"),
+                "",
+                (0.0, 1e9),
+                |p: &mut OptimalParams| &mut p.$channel.q_force,
+            )
+            .log_slider(0.01, 100.0),
+            Param::new(
+                concat!(stringify!($channel), ".q_rate"),
+                concat!(stringify!($channel), " Q rate error"),
+                "",
+                (0.0, 1e9),
+                |p: &mut OptimalParams| &mut p.$channel.q_rate,
+            )
+            .log_slider(0.01, 100.0),
+            Param::new(
+                concat!(stringify!($channel), ".rd_position_integral"),
+                concat!(stringify!($channel), " R_d ∫position"),
+                "",
+                (1e-9, 1e9),
+                |p: &mut OptimalParams| &mut p.$channel.rd_position_integral,
+            ),
+            Param::new(
+                concat!(stringify!($channel), ".rd_position"),
+                concat!(stringify!($channel), " R_d position"),
+                "1/m²",
+                (0.0, 1e9),
+                |p: &mut OptimalParams| &mut p.$channel.rd_position,
+            )
+            .log_slider(0.01, 1000.0),
+            Param::new(
+                concat!(stringify!($channel), ".rd_velocity"),
+                concat!(stringify!($channel), " R_d velocity"),
+                "",
+                (0.0, 1e9),
+                |p: &mut OptimalParams| &mut p.$channel.rd_velocity,
+            ),
+            Param::new(
+                concat!(stringify!($channel), ".rd_angle"),
+                concat!(stringify!($channel), " R_d tilt angle"),
+                "",
+                (0.0, 1e9),
+                |p: &mut OptimalParams| &mut p.$channel.rd_angle,
+            ),
+            Param::new(
+                concat!(stringify!($channel), ".r_accel"),
+                concat!(stringify!($channel), " R accel"),
+                "",
+                (1e-9, 1e9),
+                |p: &mut OptimalParams| &mut p.$channel.r_accel,
+            )
+            .log_slider(0.001, 10.0),
+            Param::new(
+                concat!(stringify!($channel), ".r_rate"),
+                concat!(stringify!($channel), " R tilt rate"),
+                "",
+                (1e-9, 1e9),
+                |p: &mut OptimalParams| &mut p.$channel.r_rate,
+            )
+            .log_slider(0.01, 100.0),
+        ]
+    };
 }
 
 /// Surge and sway weights (the two coupled channels).
 fn coupled_rows() -> Vec<Param<OptimalParams>> {
-    type P = Param<OptimalParams>;
-    vec![
-        P::new(
-            "surge.q_force",
-            "surge Q force error",
-            "",
-            (0.0, 1e9),
-            |p| &mut p.surge.q_force,
-        )
-        .log_slider(0.01, 100.0),
-        P::new("surge.q_rate", "surge Q rate error", "", (0.0, 1e9), |p| {
-            &mut p.surge.q_rate
-        })
-        .log_slider(0.01, 100.0),
-        P::new(
-            "surge.rd_position_integral",
-            "surge R_d ∫x",
-            "",
-            (1e-9, 1e9),
-            |p| &mut p.surge.rd_position_integral,
-        ),
-        P::new(
-            "surge.rd_position",
-            "surge R_d x",
-            "1/m²",
-            (0.0, 1e9),
-            |p| &mut p.surge.rd_position,
-        )
-        .log_slider(0.01, 1000.0),
-        P::new("surge.rd_velocity", "surge R_d ẋ", "", (0.0, 1e9), |p| {
-            &mut p.surge.rd_velocity
-        }),
-        P::new("surge.rd_angle", "surge R_d θ", "", (0.0, 1e9), |p| {
-            &mut p.surge.rd_angle
-        }),
-        P::new("surge.r_accel", "surge R accel", "", (1e-9, 1e9), |p| {
-            &mut p.surge.r_accel
-        })
-        .log_slider(0.001, 10.0),
-        P::new("surge.r_rate", "surge R tilt rate", "", (1e-9, 1e9), |p| {
-            &mut p.surge.r_rate
-        })
-        .log_slider(0.01, 100.0),
-        P::new("sway.q_force", "sway Q force error", "", (0.0, 1e9), |p| {
-            &mut p.sway.q_force
-        })
-        .log_slider(0.01, 100.0),
-        P::new("sway.q_rate", "sway Q rate error", "", (0.0, 1e9), |p| {
-            &mut p.sway.q_rate
-        })
-        .log_slider(0.01, 100.0),
-        P::new(
-            "sway.rd_position_integral",
-            "sway R_d ∫y",
-            "",
-            (1e-9, 1e9),
-            |p| &mut p.sway.rd_position_integral,
-        ),
-        P::new("sway.rd_position", "sway R_d y", "1/m²", (0.0, 1e9), |p| {
-            &mut p.sway.rd_position
-        })
-        .log_slider(0.01, 1000.0),
-        P::new("sway.rd_velocity", "sway R_d ẏ", "", (0.0, 1e9), |p| {
-            &mut p.sway.rd_velocity
-        }),
-        P::new("sway.rd_angle", "sway R_d φ", "", (0.0, 1e9), |p| {
-            &mut p.sway.rd_angle
-        }),
-        P::new("sway.r_accel", "sway R accel", "", (1e-9, 1e9), |p| {
-            &mut p.sway.r_accel
-        })
-        .log_slider(0.001, 10.0),
-        P::new("sway.r_rate", "sway R tilt rate", "", (1e-9, 1e9), |p| {
-            &mut p.sway.r_rate
-        })
-        .log_slider(0.01, 100.0),
-    ]
+    let mut rows = Vec::with_capacity(16);
+    rows.extend(coupled_rows!(surge));
+    rows.extend(coupled_rows!(sway));
+    rows
 }
 
 #[cfg(test)]

@@ -19,7 +19,7 @@ use crate::pipeline::Row;
 use crate::platform::Rig;
 use serde::Serialize;
 
-/// Perception thresholds (reference sheet §4.3, Reid & Nahon design values, [R]).
+/// Perception thresholds (reference sheet §4.3, Reid & Nahon design values, \[R\]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Thresholds {
     /// Specific force x, y, z (m/s²).

@@ -28,9 +28,20 @@ pub fn inverse(rig: &Rig, pose: &Pose) -> [f64; 6] {
     leg_vectors(rig, pose).map(|l| l.norm())
 }
 
+/// Why forward kinematics found no pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum ForwardError {
+    /// The Jacobian is singular: the pose is at or near a singularity.
+    #[error("singular Jacobian (pose near a singularity)")]
+    Singular,
+    /// Newton–Raphson did not converge in 50 iterations.
+    #[error("forward kinematics did not converge")]
+    NoConvergence,
+}
+
 /// Pose (relative to neutral) that gives `lengths`, by Newton–Raphson from `start`.
 /// Errors when it does not converge to `max|F| < 1e-10 m` in 50 iterations.
-pub fn forward(rig: &Rig, lengths: &[f64; 6], start: &Pose) -> Result<Pose, String> {
+pub fn forward(rig: &Rig, lengths: &[f64; 6], start: &Pose) -> Result<Pose, ForwardError> {
     let residual = |q: &SVector<f64, 6>| -> SVector<f64, 6> {
         let l = inverse(rig, &Pose::from_array((*q).into()));
         SVector::from_fn(|i, _| l[i] - lengths[i])
@@ -50,11 +61,8 @@ pub fn forward(rig: &Rig, lengths: &[f64; 6], start: &Pose) -> Result<Pose, Stri
             qm[j] -= h;
             jac.set_column(j, &((residual(&qp) - residual(&qm)) / (2.0 * h)));
         }
-        let dq = jac
-            .lu()
-            .solve(&(-f))
-            .ok_or("singular Jacobian (pose near a singularity)")?;
+        let dq = jac.lu().solve(&(-f)).ok_or(ForwardError::Singular)?;
         q += dq;
     }
-    Err("forward kinematics did not converge".into())
+    Err(ForwardError::NoConvergence)
 }

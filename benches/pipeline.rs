@@ -45,10 +45,17 @@ fn stages(c: &mut Criterion) {
     });
     for label in ["classical", "optimal"] {
         let specs = parse_list(label).unwrap();
-        let source = AircraftSource::trimmed(&model, 50.0, 1000.0, dt).unwrap();
-        let mut flight = Flight::new(source, rig.clone(), &specs, dt).unwrap();
+        let fresh = || {
+            let source = AircraftSource::trimmed(&model, 50.0, 1000.0, dt).unwrap();
+            Flight::new(source, rig.clone(), &specs, dt).unwrap()
+        };
+        let mut flight = fresh();
         c.bench_function(&format!("pipeline step {label}"), |b| {
-            b.iter(|| black_box(flight.step().is_ok()))
+            b.iter(|| {
+                if black_box(flight.step()).is_err() {
+                    flight = fresh();
+                }
+            })
         });
     }
 }

@@ -174,9 +174,12 @@ pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
     );
 
     for spec in &specs {
-        let source = AircraftSource::trimmed(&model, 50.0, 1000.0, dt)
-            .map_err(|e| Error::internal(e.to_string()))?;
-        let mut flight = Flight::new(source, rig.clone(), std::slice::from_ref(spec), dt)?;
+        let fresh_flight = || -> Result<Flight<AircraftSource>> {
+            let source = AircraftSource::trimmed(&model, 50.0, 1000.0, dt)
+                .map_err(|e| Error::internal(e.to_string()))?;
+            Flight::new(source, rig.clone(), std::slice::from_ref(spec), dt)
+        };
+        let mut flight = fresh_flight()?;
         pipelines.insert(
             spec.label.clone(),
             measure(10_000, min_time, |n| {
@@ -185,7 +188,13 @@ pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
                     let k = flight.steps() as f64;
                     flight.source_mut().pilot.throttle =
                         (trimmed.controls.throttle + 0.3 * (k * 1e-4).sin()).clamp(0.0, 1.0);
-                    let _ = black_box(flight.step());
+                    if black_box(flight.step()).is_err() {
+                        // The flight ended (ground, divergence): start a fresh one (it built
+                        // above, and building is deterministic), so every step is a real one.
+                        if let Ok(f) = fresh_flight() {
+                            flight = f;
+                        }
+                    }
                 }
             }),
         );

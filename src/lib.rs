@@ -26,5 +26,6 @@ pub mod platform;
 #[cfg(feature = "gui")]
 pub mod render;
 pub mod scenario;
+pub mod sources;
 pub mod table;
 pub mod tune;

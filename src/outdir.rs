@@ -7,8 +7,8 @@
 //! run into the folder removes (only plain names of this folder, never anything else).
 
 use crate::error::{Error, InputError, Result};
-use std::path::{Path, PathBuf};
-use tempfile::TempPath;
+use std::path::{Component, Path, PathBuf};
+use tempfile::{TempDir, TempPath};
 
 /// The manifest every run writes last.
 pub const MANIFEST: &str = "run.json";
@@ -17,17 +17,43 @@ pub const MANIFEST: &str = "run.json";
 pub struct OutDir {
     dir: PathBuf,
     staged: Vec<(String, TempPath)>,
-    /// Entries this run made by other means (the `frames/` folder).
-    kept: Vec<String>,
+    /// Folders staged whole (the `frames/` folder).
+    staged_dirs: Vec<(String, TempDir)>,
 }
 
-/// A name that is a plain file name in the folder (no separators, not `.`/`..`).
+/// A name that is a plain file name in the folder: one normal path component, no separator,
+/// no drive prefix, not `.`/`..`.
 pub fn is_plain_name(name: &str) -> bool {
-    !name.is_empty()
-        && name != "."
-        && name != ".."
-        && !name.contains(['/', '\\', '\0'])
-        && Path::new(name).components().count() == 1
+    let mut parts = Path::new(name).components();
+    matches!(parts.next(), Some(Component::Normal(_)))
+        && parts.next().is_none()
+        && !name.contains(['/', '\\', '\0', ':'])
+}
+
+/// Modes washout writes into a manifest: only a manifest of one of these is trusted.
+const MODES: &[&str] = &["run", "cue", "compare", "live"];
+
+/// A name an earlier run of washout may have written and a rerun may remove: lane CSVs,
+/// plots and strips, `report.md`, and the `frames` folder.
+fn is_output_name(name: &str) -> bool {
+    is_plain_name(name)
+        && (name == "frames"
+            || [".csv", ".png", ".md"]
+                .iter()
+                .any(|ext| name.len() > ext.len() && name.ends_with(ext)))
+}
+
+/// Files the run creates: readable by everyone, as `File::create` makes them (the umask
+/// applies); the temporary-file default would be owner-only.
+fn builder<'a>(prefix: &'a str, suffix: &'a str) -> tempfile::Builder<'a, 'a> {
+    let mut b = tempfile::Builder::new();
+    b.prefix(prefix).suffix(suffix);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    b
 }
 
 impl OutDir {
@@ -46,7 +72,7 @@ impl OutDir {
         Ok(OutDir {
             dir: dir.to_path_buf(),
             staged: Vec::new(),
-            kept: Vec::new(),
+            staged_dirs: Vec::new(),
         })
     }
 
@@ -64,12 +90,11 @@ impl OutDir {
                 "`{name}` is not a plain file name"
             )));
         }
-        if self.staged.iter().any(|(n, _)| n == name) {
+        if self.names().iter().any(|n| n == name) {
             return Err(Error::internal(format!("`{name}` is written twice")));
         }
-        let file = tempfile::Builder::new()
-            .prefix(".washout-")
-            .suffix(&format!("-{name}"))
+        let suffix = format!("-{name}");
+        let file = builder(".washout-", &suffix)
             .tempfile_in(&self.dir)
             .map_err(|e| Error::internal(format!("{}: {e}", self.dir.display())))?;
         let path = file.into_temp_path();
@@ -84,21 +109,49 @@ impl OutDir {
         std::fs::write(&path, bytes).map_err(|e| Error::internal(format!("{name}: {e}")))
     }
 
-    /// Count `name` (already in the folder, written by this run) as one of this run's files.
-    pub fn keep(&mut self, name: &str) {
-        self.kept.push(name.to_string());
+    /// A unique temporary folder for the final folder `name`, renamed into place (replacing
+    /// an earlier one) by [`OutDir::commit`], removed otherwise.
+    pub fn stage_dir(&mut self, name: &str) -> Result<PathBuf> {
+        if !is_plain_name(name) || self.names().iter().any(|n| n == name) {
+            return Err(Error::internal(format!("`{name}` cannot be staged")));
+        }
+        let dir = builder(".washout-", &format!("-{name}"))
+            .tempdir_in(&self.dir)
+            .map_err(|e| Error::internal(format!("{}: {e}", self.dir.display())))?;
+        let path = dir.path().to_path_buf();
+        self.staged_dirs.push((name.to_string(), dir));
+        Ok(path)
     }
 
-    /// This run's files so far: the staged ones in order, then the kept ones.
+    /// Drop a staged file or folder (e.g. frames whose rendering failed): it is removed and
+    /// not committed.
+    pub fn discard(&mut self, name: &str) {
+        self.staged.retain(|(n, _)| n != name);
+        self.staged_dirs.retain(|(n, _)| n != name);
+    }
+
+    /// This run's files so far: the staged files in order, then the staged folders.
     pub fn names(&self) -> Vec<String> {
-        let staged = self.staged.iter().map(|(n, _)| n.clone());
-        staged.chain(self.kept.iter().cloned()).collect()
+        let files = self.staged.iter().map(|(n, _)| n.clone());
+        files
+            .chain(self.staged_dirs.iter().map(|(n, _)| n.clone()))
+            .collect()
     }
 
     /// Remove what an earlier run's manifest listed and this run does not write, then rename
-    /// every staged file into place (the manifest, if staged, last). Returns the final paths.
+    /// every staged folder and file into place (the manifest, if staged, last). Returns the
+    /// final paths.
     pub fn commit(self) -> Result<Vec<PathBuf>> {
         let names = self.names();
+        for (name, temp) in self.staged_dirs {
+            let path = self.dir.join(&name);
+            if path.is_dir() {
+                std::fs::remove_dir_all(&path)
+                    .map_err(|e| Error::internal(format!("{}: {e}", path.display())))?;
+            }
+            std::fs::rename(temp.keep(), &path)
+                .map_err(|e| Error::internal(format!("{}: {e}", path.display())))?;
+        }
         for old in previous_files(&self.dir) {
             if !names.contains(&old) {
                 let path = self.dir.join(&old);
@@ -130,7 +183,23 @@ impl OutDir {
     }
 }
 
-/// The plain names an earlier run's manifest in `dir` lists (none when there is none).
+/// Write `bytes` to the file `path` through a temporary file beside it, renamed into place
+/// when complete (readable by everyone as the umask allows).
+pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write as _;
+    let io = |e: std::io::Error| Error::internal(format!("{}: {e}", path.display()));
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut file = builder(".washout-", "").tempfile_in(parent).map_err(io)?;
+    file.write_all(bytes).map_err(io)?;
+    file.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+/// The output names an earlier washout manifest in `dir` lists (none when there is none, or
+/// when the `run.json` there is not washout's: its `mode` and `columns` must be ours).
 fn previous_files(dir: &Path) -> Vec<String> {
     let Ok(text) = std::fs::read_to_string(dir.join(MANIFEST)) else {
         return Vec::new();
@@ -138,12 +207,20 @@ fn previous_files(dir: &Path) -> Vec<String> {
     let Ok(json) = serde_json::from_str::<serde_json::Value>(&text) else {
         return Vec::new();
     };
+    let ours = json
+        .get("mode")
+        .and_then(|m| m.as_str())
+        .is_some_and(|m| MODES.contains(&m))
+        && json.get("columns") == Some(&serde_json::json!(crate::scenario::recorder::COLUMNS));
+    if !ours {
+        return Vec::new();
+    }
     let listed = json.get("files").and_then(|f| f.as_array());
     let mut names: Vec<String> = listed
         .into_iter()
         .flatten()
         .filter_map(|v| v.as_str())
-        .filter(|n| is_plain_name(n) && *n != MANIFEST)
+        .filter(|n| is_output_name(n))
         .map(String::from)
         .collect();
     // Manifests written before `files` existed list their lane CSVs per algorithm.
@@ -154,7 +231,7 @@ fn previous_files(dir: &Path) -> Vec<String> {
             algorithms
                 .iter()
                 .filter_map(|a| a.get("csv").and_then(|c| c.as_str()))
-                .filter(|n| is_plain_name(n))
+                .filter(|n| is_output_name(n))
                 .map(String::from),
         );
     }
@@ -165,25 +242,81 @@ fn previous_files(dir: &Path) -> Vec<String> {
 mod tests {
     use super::*;
 
+    fn manifest(files: &[&str]) -> Vec<u8> {
+        serde_json::to_vec(&serde_json::json!({
+            "mode": "run",
+            "columns": crate::scenario::recorder::COLUMNS,
+            "files": files,
+        }))
+        .unwrap()
+    }
+
     #[test]
     fn staged_files_appear_only_on_commit_and_stale_ones_go() {
         let dir = tempfile::tempdir().unwrap();
         let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
         out.write("a.csv", b"1").unwrap();
-        out.write("run.json", br#"{"files": ["a.csv", "b.csv"]}"#)
+        out.write("run.json", &manifest(&["a.csv", "b.csv", "frames"]))
             .unwrap();
         assert!(!dir.path().join("a.csv").exists());
         out.write("b.csv", b"2").unwrap();
+        let frames = out.stage_dir("frames").unwrap();
+        std::fs::write(frames.join("f.png"), b"png").unwrap();
+        assert!(!dir.path().join("frames").exists());
         out.commit().unwrap();
         assert!(dir.path().join("b.csv").exists());
+        assert!(dir.path().join("frames/f.png").exists());
         let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
         out.write("a.csv", b"3").unwrap();
-        out.write("run.json", br#"{"files": ["a.csv"]}"#).unwrap();
+        out.write("run.json", &manifest(&["a.csv"])).unwrap();
         out.commit().unwrap();
         assert!(!dir.path().join("b.csv").exists());
+        assert!(!dir.path().join("frames").exists());
         assert_eq!(std::fs::read(dir.path().join("a.csv")).unwrap(), b"3");
         let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().collect();
         assert_eq!(left.len(), 2, "{left:?}");
+    }
+
+    #[test]
+    fn a_foreign_manifest_or_a_foreign_name_is_never_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["notes.txt", "data.csv", "src"] {
+            std::fs::create_dir_all(dir.path().join("src")).unwrap();
+            if name != "src" {
+                std::fs::write(dir.path().join(name), "mine").unwrap();
+            }
+        }
+        // Another tool's run.json listing the user's files.
+        std::fs::write(
+            dir.path().join("run.json"),
+            r#"{"files": ["notes.txt", "data.csv", "src"]}"#,
+        )
+        .unwrap();
+        let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
+        out.write("run.json", &manifest(&["x.csv", "notes.txt", "src"]))
+            .unwrap();
+        out.commit().unwrap();
+        assert!(dir.path().join("notes.txt").exists() && dir.path().join("data.csv").exists());
+        // Even washout's own manifest only removes names washout writes.
+        let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
+        out.write("run.json", &manifest(&[])).unwrap();
+        out.commit().unwrap();
+        assert!(dir.path().join("notes.txt").exists() && dir.path().join("src").is_dir());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn outputs_are_readable_by_everyone_as_the_umask_allows() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
+        out.write("a.csv", b"1").unwrap();
+        out.commit().unwrap();
+        let mode = std::fs::metadata(dir.path().join("a.csv"))
+            .unwrap()
+            .permissions()
+            .mode();
+        assert_ne!(mode & 0o044, 0, "mode {mode:o}");
     }
 
     #[test]
@@ -191,6 +324,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
         out.write("a.csv", b"1").unwrap();
+        out.stage_dir("frames").unwrap();
         drop(out);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
@@ -202,6 +336,9 @@ mod tests {
         std::fs::write(&file, "x").unwrap();
         let e = OutDir::prepare(&file, "--out").err().unwrap();
         assert!(e.to_string().contains("not a folder"), "{e}");
-        assert!(!is_plain_name("../x") && !is_plain_name("..") && is_plain_name("x.csv"));
+        for bad in ["../x", "..", ".", "", "a/b", "C:", "c:x"] {
+            assert!(!is_plain_name(bad), "{bad}");
+        }
+        assert!(is_plain_name("x.csv"));
     }
 }

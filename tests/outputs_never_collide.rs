@@ -119,6 +119,11 @@ fn out_that_cannot_be_a_writable_folder_is_refused_before_any_work() {
         &["tune", "--out", &format!("{under_file}/preset.toml")],
         &["--out", "cannot write there"],
     );
+    // The preset's label is its file stem: one that washout would refuse is refused now.
+    expect_exit_2(
+        &["tune", "--out", dir.join("metrics.toml").to_str().unwrap()],
+        &["--out", "label `metrics`"],
+    );
     assert!(
         started.elapsed().as_secs() < 20,
         "tune searched before refusing --out"
@@ -216,4 +221,29 @@ fn an_aircraft_that_diverges_in_trimmed_flight_is_bad_input() {
         "{err}"
     );
     assert!(!out.exists() || files_in(&out).is_empty());
+}
+
+/// Without a graphics adapter `run --render` fails (exit 1) but keeps the CSVs and run.json,
+/// with no frames folder and no temporary left behind.
+#[cfg(feature = "gui")]
+#[test]
+fn a_failed_render_keeps_the_flight() {
+    let dir = temp_dir("norender");
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_washout"))
+        .args([
+            "run",
+            "throttle-step",
+            "--render",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .env("WGPU_BACKEND", "dx12")
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("rendering failed"), "{err}");
+    assert_eq!(files_in(&out), ["classical.csv", "run.json"]);
 }

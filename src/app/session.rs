@@ -245,13 +245,24 @@ impl LiveSession {
             )
             .into());
         }
+        let recording = self.is_recording();
         let row = self.flight.add_lane(spec)?;
-        self.lanes.push(LiveLane::new(row));
+        let mut lane = LiveLane::new(row);
+        if recording {
+            lane.recording = Some(Vec::new());
+        }
+        self.lanes.push(lane);
         Ok(())
     }
 
     /// Replace every lane; a spec that cannot be built is skipped and its error returned.
+    /// Recordings in progress on the removed lanes are finished (see
+    /// [`LiveSession::take_finished_recordings`]).
     pub fn set_lanes(&mut self, specs: &[AlgorithmSpec]) -> Vec<crate::error::Error> {
+        if self.is_recording() {
+            let done = self.stop_recording();
+            self.finished_recordings.push(done);
+        }
         while !self.lanes.is_empty() {
             self.lanes.pop();
             self.flight.remove_lane(self.lanes.len());

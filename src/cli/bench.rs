@@ -2,7 +2,7 @@
 //! `--render` offscreen frame times.
 
 use std::process::ExitCode;
-use washout::error::{Error, InputError, Result};
+use washout::error::{Error, Result};
 
 fn parse_seconds(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
@@ -26,13 +26,7 @@ pub struct BenchArgs {
 }
 
 pub fn bench(args: BenchArgs) -> Result<ExitCode> {
-    if args.render && !cfg!(feature = "gui") {
-        return Err(InputError::new(
-            "--render",
-            "this build has no renderer (built without the `gui` feature)",
-        )
-        .into());
-    }
+    super::frames::check_renderer(args.render)?;
     #[allow(unused_mut)]
     let mut report = washout::bench::run(args.seconds)?;
     #[cfg(feature = "gui")]

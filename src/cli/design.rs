@@ -153,7 +153,7 @@ pub fn design(args: DesignArgs) -> Result<ExitCode> {
         }
     };
     let designs = optimal::design(&params)
-        .map_err(|e| InputError::new(format!("--cueing {}", args.algorithm), e.to_string()))?;
+        .map_err(|e| InputError::new(format!("design {}", args.algorithm), e.to_string()))?;
     if args.json {
         let json = DesignJson {
             channels: designs.iter().map(ChannelJson::from).collect(),

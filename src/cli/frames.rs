@@ -8,7 +8,12 @@ use washout::platform::Rig;
 
 /// Refuse `--render` before any work when this build has no renderer.
 pub fn check(args: &RenderArgs) -> std::result::Result<(), InputError> {
-    if args.render && !cfg!(feature = "gui") {
+    check_renderer(args.render)
+}
+
+/// Refuse a request for rendering when this build has no renderer.
+pub fn check_renderer(render: bool) -> std::result::Result<(), InputError> {
+    if render && !cfg!(feature = "gui") {
         return Err(InputError::new(
             "--render",
             "this build has no renderer (built without the `gui` feature)",
@@ -39,15 +44,16 @@ pub fn render(out: &mut OutDir, result: &RunResult, rig: &Rig, args: &RenderArgs
         indicatif::ProgressStyle::with_template("rendering frames {bar:40} {pos}/{len} {elapsed}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let dir = write_frames(out.path(), &result.lanes, rig, &settings, |done, total| {
+    let staged = out.stage_dir("frames")?;
+    let written = write_frames(&staged, &result.lanes, rig, &settings, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
-    })
-    .map_err(|e| Error::internal(format!("rendering failed: {e}")))?;
+    });
     bar.finish_and_clear();
-    out.keep("frames");
-    println!("wrote {}", dir.display());
-    Ok(())
+    written.map(|_| ()).map_err(|e| {
+        out.discard("frames");
+        Error::internal(format!("rendering failed: {e}"))
+    })
 }
 
 /// Without the renderer `check` has refused `--render` already.

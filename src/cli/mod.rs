@@ -8,6 +8,7 @@ mod design;
 #[cfg(feature = "gui")]
 mod fly;
 mod frames;
+mod live;
 mod output;
 mod run;
 mod tune;
@@ -39,6 +40,9 @@ enum Command {
     Fly(fly::FlyArgs),
     /// Replay recorded motion (CSV) through the cueing algorithms and the platform.
     Cue(cue::CueArgs),
+    /// Take motion live from a running simulator (FlightGear) or a recording played in real
+    /// time, through the cueing algorithms and the platform.
+    Live(live::LiveArgs),
     /// Run several algorithms on identical motion and score them by perceived motion and rig use.
     Compare(compare::CompareArgs),
     /// Tune an algorithm's parameters for a rig: minimise the perceived-motion error over
@@ -64,6 +68,13 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         if has_display() {
             return fly::fly(fly::FlyArgs::defaults());
         }
+        #[cfg(not(feature = "gui"))]
+        return Err(InputError::new(
+            "washout",
+            "this build has no interactive session (built without the `gui` feature); headless: `washout run throttle-step --cueing all --out out` (see `washout --help`)",
+        )
+        .into());
+        #[cfg(feature = "gui")]
         return Err(InputError::new(
             "washout",
             "no display for the interactive session; headless: `washout run throttle-step --cueing all --render --out out` (see `washout --help`)",
@@ -75,6 +86,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         #[cfg(feature = "gui")]
         Command::Fly(a) => fly::fly(a),
         Command::Cue(a) => cue::cue(a),
+        Command::Live(a) => live::live(a),
         Command::Compare(a) => compare::compare(a),
         Command::Tune(a) => tune::tune(a),
         Command::Design(a) => design::design(a),

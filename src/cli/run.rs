@@ -43,13 +43,17 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     let source = AircraftSource::scripted(&model, &scenario, rates.dt_s())?;
     let result = fly(source, &rig, &specs, rates)?;
     recorder::stage_lanes(&mut out, &result)?;
-    if args.render.render {
-        super::frames::render(&mut out, &result, &rig, &args.render)?;
-    }
+    // A rendering failure (no adapter) keeps the CSVs and run.json, then reports it.
+    let rendered = if args.render.render {
+        super::frames::render(&mut out, &result, &rig, &args.render)
+    } else {
+        Ok(())
+    };
     let info = RunInfo {
         mode: "run",
         rates,
         rig: &rig,
     };
-    commit_run(out, &info, &result)
+    let code = commit_run(out, &info, &result)?;
+    rendered.map(|_| code)
 }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use washout::aircraft::AircraftModel;
 use washout::cueing::parse_list;
-use washout::error::{Error, InputError, Result};
+use washout::error::{InputError, Result};
 use washout::pipeline::Rates;
 use washout::platform::Rig;
 use washout::tune;
@@ -50,7 +50,16 @@ fn split(list: &str) -> Vec<String> {
         .collect()
 }
 
-/// `--out` must be a file path whose folder exists and is writable: checked before the search.
+/// The preset's label: the stem of `--out`.
+fn preset_label(out: &Path) -> String {
+    out.file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("preset")
+        .to_string()
+}
+
+/// `--out` must be a file path whose folder exists and is writable, and whose stem is a
+/// valid label (the preset's): checked before the search.
 fn check_out(out: &Path) -> std::result::Result<(), InputError> {
     let place = format!("--out {}", out.display());
     if out.is_dir() {
@@ -59,6 +68,8 @@ fn check_out(out: &Path) -> std::result::Result<(), InputError> {
             "is a folder; give the preset's file name",
         ));
     }
+    washout::cueing::params::check_label(&preset_label(out))
+        .map_err(|why| InputError::new(&place, format!("names the preset's label: {why}")))?;
     let parent = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -104,14 +115,8 @@ pub fn tune(args: TuneArgs) -> Result<ExitCode> {
     };
     let tuned = tune::tune(base, &motions, &rig, rates, search, &progress)?;
     bar.finish_and_clear();
-    let label = args
-        .out
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("preset")
-        .to_string();
-    let preset = tune::preset_toml(&tuned.spec, &label)?;
-    write_atomically(&args.out, preset.as_bytes())?;
+    let preset = tune::preset_toml(&tuned.spec, &preset_label(&args.out))?;
+    washout::outdir::write_file_atomically(&args.out, preset.as_bytes())?;
     println!(
         "tuned `{}` in {:.1} s ({} evaluations, seed {}); cost {:.4} → {:.4}",
         base.label,
@@ -142,18 +147,4 @@ pub fn tune(args: TuneArgs) -> Result<ExitCode> {
     }
     println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)
-}
-
-/// Write `bytes` to `path` through a temporary file beside it.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    use std::io::Write as _;
-    let io = |e: std::io::Error| Error::internal(format!("{}: {e}", path.display()));
-    let parent = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut file = tempfile::NamedTempFile::new_in(parent).map_err(io)?;
-    file.write_all(bytes).map_err(io)?;
-    file.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
 }

@@ -103,7 +103,10 @@ pub fn check_label(label: &str) -> Result<(), String> {
             "label `{label}` must use only letters, digits, '-', '_', '.' (it names the output files)"
         ));
     }
-    if RESERVED_LABELS.contains(&label) {
+    if RESERVED_LABELS
+        .iter()
+        .any(|r| r.eq_ignore_ascii_case(label))
+    {
         return Err(format!(
             "label `{label}` would overwrite a file washout writes itself ({})",
             RESERVED_LABELS.join(", ")
@@ -355,7 +358,11 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
         out.push(spec);
     }
     for (i, a) in out.iter().enumerate() {
-        if out[..i].iter().any(|b| b.label == a.label) {
+        // Case-insensitive: on macOS and Windows `Classical.csv` is `classical.csv`.
+        if out[..i]
+            .iter()
+            .any(|b| b.label.eq_ignore_ascii_case(&a.label))
+        {
             return Err(InputError::new(
                 "--cueing",
                 format!("algorithm label `{}` appears twice", a.label),

@@ -202,9 +202,14 @@ impl AircraftSource {
         })
     }
 
-    fn controls_at(&self, t_s: f64) -> Result<Controls, SourceEnd> {
+    /// The controls at flight time `t_s`; a script that ends the flight ends it after the
+    /// step nearest its duration (`round(duration / dt)` steps after its start).
+    fn controls_at(&self, t_s: f64, dt_s: f64) -> Result<Controls, SourceEnd> {
+        let within = |s: &Script| {
+            ((t_s - s.start_s) / dt_s).round() <= (s.scenario.duration_s / dt_s).round()
+        };
         match &self.script {
-            Some(s) if t_s - s.start_s <= s.scenario.duration_s + 1e-9 => {
+            Some(s) if within(s) => {
                 Ok(s.scenario.controls_at(t_s - s.start_s, &self.trim.controls))
             }
             Some(s) if s.ends_flight => Err(SourceEnd::EndOfInput),
@@ -215,7 +220,7 @@ impl AircraftSource {
 
 impl MotionSource for AircraftSource {
     fn next(&mut self, t_s: f64, dt_s: f64) -> Result<SourceSample, SourceEnd> {
-        let controls = self.controls_at(t_s)?;
+        let controls = self.controls_at(t_s, dt_s)?;
         let outputs = self.aircraft.step(&controls, dt_s);
         if let Some(why) = divergence(&outputs, &self.aircraft) {
             return Err(SourceEnd::Diverged(why));

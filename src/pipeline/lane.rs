@@ -1,7 +1,7 @@
 //! One algorithm's chain: cueing → workspace limiter → inverse kinematics → felt motion.
 
 use super::{AircraftRecord, Row};
-use crate::cueing::{AlgorithmSpec, CueOutput, MotionSample, SwitchableCueing};
+use crate::cueing::{AlgorithmSpec, CueOutput, CueingAlgorithm, MotionSample, SwitchableCueing};
 use crate::error::{Error, InputError, Result};
 use crate::frames::Pose;
 use crate::platform::{FeltMotion, FeltMotionTracker, Limited, Rig, WorkspaceLimiter};
@@ -18,12 +18,7 @@ pub struct Lane {
 impl Lane {
     /// Design the algorithm for step `dt_s`; a design failure is bad input naming the lane.
     pub fn new(spec: AlgorithmSpec, rig: &Rig, dt_s: f64) -> Result<Lane> {
-        let algorithm = spec.build(dt_s).map_err(|e| {
-            Error::from(InputError::new(
-                format!("--cueing {}", spec.choice),
-                format!("cannot design `{}`: {e}", spec.label),
-            ))
-        })?;
+        let algorithm = build(&spec, dt_s)?;
         Ok(Lane {
             spec,
             cueing: SwitchableCueing::new(algorithm, dt_s),
@@ -81,16 +76,22 @@ impl Lane {
 
     /// Switch to another algorithm or parameter set mid-flight, without a jump.
     pub fn switch_to(&mut self, spec: AlgorithmSpec) -> Result<()> {
-        let algorithm = spec.build(self.dt_s).map_err(|e| {
-            Error::from(InputError::new(
-                format!("--cueing {}", spec.choice),
-                format!("cannot design `{}`: {e}", spec.label),
-            ))
-        })?;
+        let algorithm = build(&spec, self.dt_s)?;
         self.cueing.switch_to(algorithm);
         self.spec = spec;
         Ok(())
     }
+}
+
+/// Design `spec` for step `dt_s`; a design failure is bad input naming the algorithm as the
+/// user chose it.
+fn build(spec: &AlgorithmSpec, dt_s: f64) -> Result<Box<dyn CueingAlgorithm>> {
+    spec.build(dt_s).map_err(|e| {
+        Error::from(InputError::new(
+            format!("algorithm `{}`", spec.choice),
+            format!("cannot design `{}`: {e}", spec.label),
+        ))
+    })
 }
 
 fn row(

@@ -1,7 +1,7 @@
 //! Headless frames: `DIR/frames/<label>/frame_NNNNN.png` for each algorithm and
 //! `DIR/frames/side_by_side_NNNNN.png` with one labelled rig per algorithm at the same
-//! instant; `DIR/frames/frames.csv` gives each frame's simulation time. Written under a
-//! unique temporary folder and renamed when complete. Also the side-by-side strips at key
+//! instant; `DIR/frames/frames.csv` gives each frame's simulation time. Written into a
+//! folder staged by [`crate::outdir::OutDir::stage_dir`], renamed with the run's other files. Also the side-by-side strips at key
 //! instants that `compare` puts in its report.
 
 use super::camera::OrbitCamera;
@@ -166,7 +166,7 @@ pub fn row_at(rows: &[Row], t_s: f64) -> &Row {
     }
 }
 
-/// Render every frame; returns the frames folder.
+/// Render every frame into the (empty, staged) folder `dir`; returns it.
 pub fn write_frames(
     dir: &Path,
     lanes: &[LaneLog],
@@ -175,12 +175,7 @@ pub fn write_frames(
     mut progress: impl FnMut(usize, usize),
 ) -> Result<PathBuf, FramesError> {
     let io = |e: std::io::Error, p: &Path| FramesError::Io(format!("{}: {e}", p.display()));
-    let temp = tempfile::Builder::new()
-        .prefix(".washout-frames-")
-        .tempdir_in(dir)
-        .map_err(|e| io(e, dir))?;
-    let partial = temp.path().to_path_buf();
-    let done = dir.join("frames");
+    let partial = dir.to_path_buf();
     for lane in lanes {
         let d = partial.join(&lane.spec.label);
         std::fs::create_dir_all(&d).map_err(|e| io(e, &d))?;
@@ -215,11 +210,7 @@ pub fn write_frames(
         ),
     )
     .map_err(|e| io(e, &partial))?;
-    if done.exists() {
-        std::fs::remove_dir_all(&done).map_err(|e| io(e, &done))?;
-    }
-    std::fs::rename(temp.keep(), &done).map_err(|e| io(e, &done))?;
-    Ok(done)
+    Ok(partial)
 }
 
 /// Side-by-side rig frames at key instants (`key_t<seconds>.png`, staged in `out`; four
@@ -237,7 +228,8 @@ pub fn key_instant_strips(
     if times.is_empty() {
         times = (1..=4).map(|k| end * k as f64 / 5.0).collect();
     }
-    times.dedup_by(|a, b| (*a - *b).abs() < 0.05);
+    // Instants that would share a file name (`key_t003.1.png`) are one instant.
+    times.dedup_by(|a, b| format!("{a:05.1}") == format!("{b:05.1}"));
     let mut offscreen = Offscreen::new(480, 300).map_err(|e| e.to_string())?;
     let camera = OrbitCamera::default();
     let mut written = Vec::new();

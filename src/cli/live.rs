@@ -1,0 +1,347 @@
+//! `washout live --source SOURCE`: motion from a running simulator through every algorithm
+//! in real time. The socket (or the replayed file) is read on its own thread; the flight
+//! steps at the fixed rate on this one, with flight time = wall time since the start.
+
+use super::args::PlatformArgs;
+use std::io::IsTerminal;
+use std::net::{SocketAddr, UdpSocket};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+use washout::cueing::parse_list;
+use washout::error::{Error, InputError, Result};
+use washout::outdir::OutDir;
+use washout::pipeline::{Flight, LaneLog, Rates, Row, RunResult, Termination};
+use washout::platform::Rig;
+use washout::scenario::recorder::{self, RunInfo};
+use washout::sources::flightgear::{decode_generic_line, decode_native_fdm};
+use washout::sources::{DecodeError, LiveSample, LiveSource, LiveTiming};
+
+/// Arguments of `live`.
+#[derive(clap::Args)]
+pub struct LiveArgs {
+    /// `flightgear[:ADDR]` (native FDM, default 127.0.0.1:5501), `flightgear-generic[:ADDR]`
+    /// (protocols/washout.xml, default 127.0.0.1:5600) or `replay:FILE.csv` (a recording in
+    /// the `cue` format played in real time as if live).
+    #[arg(long)]
+    source: String,
+    /// Comma-separated algorithm names, parameter files and inline variants, or `all`.
+    #[arg(long, default_value = "classical")]
+    cueing: String,
+    #[command(flatten)]
+    platform: PlatformArgs,
+    /// Write the `run` outputs (lane CSVs and run.json) here when the command ends.
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// Stop after this many seconds.
+    #[arg(long = "exit-after")]
+    exit_after: Option<f64>,
+    /// Address to listen on (overrides the one in --source); 127.0.0.1 unless given.
+    #[arg(long)]
+    listen: Option<SocketAddr>,
+    /// Simulation rate (Hz).
+    #[arg(long, default_value_t = 1000.0)]
+    rate: f64,
+    /// CSV rate of --record (Hz); must divide the simulation rate.
+    #[arg(long = "log-rate", default_value_t = 100.0)]
+    log_rate: f64,
+    /// Age after which packets count as stopped and the cue fades to 1 g level flight (s).
+    #[arg(long, default_value_t = 0.2)]
+    timeout: f64,
+}
+
+/// What a packet on the wire is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Protocol {
+    NativeFdm,
+    Generic,
+}
+
+/// Where the samples come from.
+enum Input {
+    Udp(Protocol, SocketAddr),
+    Replay(PathBuf),
+}
+
+fn parse_source(spec: &str, listen: Option<SocketAddr>) -> std::result::Result<Input, InputError> {
+    let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
+    let addr = |default: &str| -> std::result::Result<SocketAddr, InputError> {
+        if let Some(a) = listen {
+            return Ok(a);
+        }
+        let text = if rest.is_empty() { default } else { rest };
+        text.parse().map_err(|_| {
+            InputError::new(
+                "--source",
+                format!("`{text}` is not an address HOST:PORT (e.g. 127.0.0.1:5501)"),
+            )
+        })
+    };
+    match kind {
+        "flightgear" => Ok(Input::Udp(Protocol::NativeFdm, addr("127.0.0.1:5501")?)),
+        "flightgear-generic" => Ok(Input::Udp(Protocol::Generic, addr("127.0.0.1:5600")?)),
+        "replay" if !rest.is_empty() => Ok(Input::Replay(PathBuf::from(rest))),
+        _ => Err(InputError::new(
+            "--source",
+            format!(
+                "`{spec}` is not flightgear[:ADDR], flightgear-generic[:ADDR] or replay:FILE.csv"
+            ),
+        )),
+    }
+}
+
+type Packet = (Instant, std::result::Result<LiveSample, DecodeError>);
+
+/// Receive datagrams until `stop`; one fixed buffer, no allocation per packet.
+fn receive(socket: UdpSocket, protocol: Protocol, tx: mpsc::Sender<Packet>, stop: Arc<AtomicBool>) {
+    let mut buf = [0u8; 2048];
+    while !stop.load(Ordering::Relaxed) {
+        let Ok((n, _from)) = socket.recv_from(&mut buf) else {
+            continue;
+        };
+        let at = Instant::now();
+        let decoded = match protocol {
+            Protocol::NativeFdm => decode_native_fdm(&buf[..n]),
+            Protocol::Generic => decode_generic_line(&buf[..n]),
+        };
+        if tx.send((at, decoded)).is_err() {
+            return;
+        }
+    }
+}
+
+/// Play a recording in real time, as if each row arrived when its time comes.
+fn replay(
+    samples: Vec<(f64, washout::cueing::MotionSample)>,
+    tx: mpsc::Sender<Packet>,
+    stop: Arc<AtomicBool>,
+) {
+    let start = Instant::now();
+    let t0 = samples.first().map_or(0.0, |s| s.0);
+    for (t, motion) in samples {
+        let due = start + Duration::from_secs_f64((t - t0).max(0.0));
+        while Instant::now() < due {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            std::thread::sleep((due - Instant::now()).min(Duration::from_millis(5)));
+        }
+        let sample = LiveSample {
+            sim_time_s: Some(t),
+            motion,
+        };
+        if tx.send((Instant::now(), Ok(sample))).is_err() {
+            return;
+        }
+    }
+}
+
+/// CPU time of this process so far (s), from /proc (Linux); `None` elsewhere.
+fn cpu_time_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = after.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// Per-lane stroke use of a row: the largest leg excursion from mid-stroke (%).
+fn stroke_use_pct(row: &Row, rig: &Rig) -> f64 {
+    let mid = 0.5 * (rig.leg_min_m + rig.leg_max_m);
+    let half = 0.5 * (rig.leg_max_m - rig.leg_min_m);
+    row.legs_m
+        .iter()
+        .map(|l| 100.0 * (l - mid).abs() / half)
+        .fold(0.0, f64::max)
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+pub fn live(args: LiveArgs) -> Result<ExitCode> {
+    let rates = Rates::new(args.rate, args.log_rate)?;
+    if !args.timeout.is_finite() || !(0.01..=10.0).contains(&args.timeout) {
+        return Err(InputError::new("--timeout", "must be 0.01…10 s").into());
+    }
+    if let Some(t) = args.exit_after
+        && (!t.is_finite() || t < 0.0)
+    {
+        return Err(InputError::new(
+            "--exit-after",
+            format!("{t} is not a number of seconds ≥ 0"),
+        )
+        .into());
+    }
+    let input = parse_source(&args.source, args.listen)?;
+    let rig = Rig::load(&args.platform.platform)?;
+    let specs = parse_list(&args.cueing)?;
+    let mut out = match &args.record {
+        Some(dir) => Some(OutDir::prepare(dir, "--record")?),
+        None => None,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
+            .map_err(|e| Error::internal(format!("cannot handle SIGINT/SIGTERM: {e}")))?;
+    }
+    let (tx, rx) = mpsc::channel::<Packet>();
+    let name = args.source.clone();
+    let receiver = match input {
+        Input::Udp(protocol, addr) => {
+            let socket = UdpSocket::bind(addr).map_err(|e| {
+                InputError::new("--source", format!("cannot listen on {addr}: {e}"))
+            })?;
+            socket
+                .set_read_timeout(Some(Duration::from_millis(50)))
+                .map_err(|e| Error::internal(e.to_string()))?;
+            eprintln!("washout live: listening on {addr} ({protocol:?})");
+            let stop = Arc::clone(&stop);
+            std::thread::spawn(move || receive(socket, protocol, tx, stop))
+        }
+        Input::Replay(path) => {
+            let samples = super::cue::load_recording_samples(&path)?;
+            let stop = Arc::clone(&stop);
+            std::thread::spawn(move || replay(samples, tx, stop))
+        }
+    };
+    let timing = LiveTiming {
+        timeout_s: args.timeout,
+        ..LiveTiming::default()
+    };
+    let mut flight = Flight::new(
+        LiveSource::new(&name, timing),
+        rig.clone(),
+        &specs,
+        rates.dt_s(),
+    )?;
+    let decimation = rates.decimation() as u64;
+    let mut logs: Vec<Vec<Row>> = vec![Vec::new(); specs.len()];
+    let interactive = std::io::stderr().is_terminal();
+    let status_every = Duration::from_millis(if interactive { 250 } else { 10_000 });
+    let start = Instant::now();
+    let cpu_start = cpu_time_s();
+    let mut last_status = start;
+    let mut accepted_at_status = 0u64;
+    let mut pending_arrival: Option<Instant> = None;
+    let mut latencies_ms: Vec<f64> = Vec::new();
+    loop {
+        let now = Instant::now();
+        let elapsed = now.duration_since(start).as_secs_f64();
+        if stop.load(Ordering::Relaxed) || args.exit_after.is_some_and(|t| elapsed >= t) {
+            break;
+        }
+        while let Ok((at, packet)) = rx.try_recv() {
+            let fresh = packet.is_ok();
+            flight
+                .source_mut()
+                .push(at.duration_since(start).as_secs_f64(), packet);
+            if fresh {
+                pending_arrival = Some(at);
+            }
+        }
+        // Catch up to wall time, at most 0.25 s of steps at once.
+        let target = (elapsed / rates.dt_s()).floor() as u64;
+        let behind = target.saturating_sub(flight.steps());
+        if behind > (0.25 / rates.dt_s()) as u64 {
+            eprintln!("washout live: {behind} steps behind real time; skipping");
+        }
+        while flight.steps() < target {
+            let index = flight.steps();
+            let Ok(step) = flight.step() else { break };
+            if index % decimation == 0 && out.is_some() {
+                for (log, row) in logs.iter_mut().zip(step.rows) {
+                    log.push(*row);
+                }
+            }
+        }
+        if let Some(at) = pending_arrival.take() {
+            latencies_ms.push(at.elapsed().as_secs_f64() * 1e3);
+        }
+        if now.duration_since(last_status) >= status_every {
+            let stats = flight.source().stats();
+            let span = now.duration_since(last_status).as_secs_f64();
+            let rate = (stats.accepted - accepted_at_status) as f64 / span;
+            accepted_at_status = stats.accepted;
+            last_status = now;
+            let age = stats.last_arrival_s.map_or("never".to_string(), |t| {
+                format!("{:.0} ms", (elapsed - t) * 1e3)
+            });
+            let strokes: Vec<String> = flight
+                .lanes()
+                .iter()
+                .zip(flight.last_rows())
+                .map(|(l, r)| format!("{} {:.0}%", l.spec().label, stroke_use_pct(r, &rig)))
+                .collect();
+            let line = format!(
+                "{name}: {rate:.0} packets/s, {} dropped, last {age}, t = {:.1} s, stroke {}",
+                stats.dropped(),
+                flight.t_s(),
+                strokes.join(", ")
+            );
+            if interactive {
+                eprint!("\r{line}\x1b[K");
+            } else {
+                eprintln!("{line}");
+            }
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    if interactive {
+        eprintln!();
+    }
+    stop.store(true, Ordering::Relaxed);
+    let _ = receiver.join();
+    let wall_s = start.elapsed().as_secs_f64();
+    let stats = flight.source().stats();
+    latencies_ms.sort_by(f64::total_cmp);
+    let cpu = match (cpu_start, cpu_time_s()) {
+        (Some(a), Some(b)) if wall_s > 0.0 => format!("{:.1} %", 100.0 * (b - a) / wall_s),
+        _ => "unknown".into(),
+    };
+    eprintln!(
+        "washout live: {:.1} s, {} packets used, {} dropped ({} malformed, {} absurd, {} duplicate, {} out of order); packet → platform command p50 {:.2} ms, p99 {:.2} ms; CPU {cpu} of one core",
+        wall_s,
+        stats.accepted,
+        stats.dropped(),
+        stats.malformed,
+        stats.absurd,
+        stats.duplicate,
+        stats.out_of_order,
+        percentile(&latencies_ms, 0.5),
+        percentile(&latencies_ms, 0.99),
+    );
+    if let Some(mut out) = out.take() {
+        let t_s = flight.t_s();
+        let result = RunResult {
+            source: washout::pipeline::MotionSource::describe(flight.source()),
+            lanes: flight
+                .lanes()
+                .iter()
+                .zip(logs)
+                .map(|(lane, rows)| LaneLog {
+                    spec: lane.spec().clone(),
+                    parameters: lane.parameters(),
+                    limited_steps: lane.limited_steps(),
+                    rows,
+                })
+                .collect(),
+            termination: Termination::EndOfInput { t_s },
+        };
+        recorder::stage_lanes(&mut out, &result)?;
+        let info = RunInfo {
+            mode: "live",
+            rates,
+            rig: &rig,
+        };
+        return super::output::commit_run(out, &info, &result);
+    }
+    Ok(ExitCode::SUCCESS)
+}

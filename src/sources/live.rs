@@ -1,0 +1,231 @@
+//! Timestamped simulator samples → motion at the flight's fixed step.
+//!
+//! Reconstruction: zero-order hold of the newest accepted sample (latency: the packet's
+//! age, on average half a packet interval — 8 ms at 60 Hz — plus the network). A sample
+//! whose simulator clock is not newer than the last accepted one is dropped (a duplicate
+//! when equal, out of order when older); packets without a fine clock (native FDM) are
+//! dropped as duplicates when their motion is bit-identical to the last one.
+//!
+//! Timeout: when the newest sample is older than `timeout_s`, the cue fades to steady 1 g
+//! level flight ([`MotionSample::AT_REST`]) with a smoothstep weight over `fade_s`; when
+//! samples return, the weight rises back over `fade_s`, so the cue neither jumps at the
+//! timeout nor at the return:
+//! `out = rest + s(w)·(held − rest)`, `s(w) = w²(3 − 2w)`, `ẇ = ±1/fade_s`.
+//!
+//! Only specific force and body rates are used, never differentiated positions, so a
+//! simulator reset or teleport gives no spike. Pure: time comes in as data.
+
+use super::{DecodeError, LiveSample};
+use crate::cueing::MotionSample;
+use crate::pipeline::{MotionSource, SourceEnd, SourceSample};
+
+/// Timeout and fade of a live source.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LiveTiming {
+    /// A sample older than this is stale (s).
+    pub timeout_s: f64,
+    /// Duration of the fade to rest after a timeout and of the blend back in (s).
+    pub fade_s: f64,
+}
+
+impl Default for LiveTiming {
+    fn default() -> Self {
+        LiveTiming {
+            timeout_s: 0.2,
+            fade_s: 1.0,
+        }
+    }
+}
+
+/// Counts of what arrived.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct LiveStats {
+    /// Samples used.
+    pub accepted: u64,
+    /// Packets of the wrong size, magic or version.
+    pub malformed: u64,
+    /// Packets with non-finite or absurd values.
+    pub absurd: u64,
+    /// Repeats of the last sample.
+    pub duplicate: u64,
+    /// Samples older than the last one.
+    pub out_of_order: u64,
+    /// Flight time of the newest accepted sample (s).
+    pub last_arrival_s: Option<f64>,
+}
+
+impl LiveStats {
+    /// Every dropped packet.
+    pub fn dropped(&self) -> u64 {
+        self.malformed + self.absurd + self.duplicate + self.out_of_order
+    }
+}
+
+/// A live simulator as a motion source.
+#[derive(Debug, Clone)]
+pub struct LiveSource {
+    name: String,
+    timing: LiveTiming,
+    held: Option<(f64, LiveSample)>,
+    weight: f64,
+    stats: LiveStats,
+}
+
+fn bits(m: &MotionSample) -> [u64; 6] {
+    let f = m.specific_force_mps2;
+    let w = m.rates_radps;
+    [f.x, f.y, f.z, w.x, w.y, w.z].map(f64::to_bits)
+}
+
+impl LiveSource {
+    /// A source named `name` (e.g. `flightgear:127.0.0.1:5501`) with these timings.
+    pub fn new(name: impl Into<String>, timing: LiveTiming) -> Self {
+        LiveSource {
+            name: name.into(),
+            timing,
+            held: None,
+            weight: 0.0,
+            stats: LiveStats::default(),
+        }
+    }
+
+    /// A decoded (or rejected) packet that arrived at flight time `arrival_s`.
+    pub fn push(&mut self, arrival_s: f64, packet: Result<LiveSample, DecodeError>) {
+        let sample = match packet {
+            Ok(s) => s,
+            Err(DecodeError::Malformed) => return self.stats.malformed += 1,
+            Err(DecodeError::Absurd) => return self.stats.absurd += 1,
+        };
+        if let Some((_, last)) = &self.held {
+            match (sample.sim_time_s, last.sim_time_s) {
+                (Some(t), Some(t_last)) if t == t_last => return self.stats.duplicate += 1,
+                (Some(t), Some(t_last)) if t < t_last => return self.stats.out_of_order += 1,
+                (None, _) if bits(&sample.motion) == bits(&last.motion) => {
+                    return self.stats.duplicate += 1;
+                }
+                _ => {}
+            }
+        }
+        self.held = Some((arrival_s, sample));
+        self.stats.accepted += 1;
+        self.stats.last_arrival_s = Some(arrival_s);
+    }
+
+    /// What arrived so far.
+    pub fn stats(&self) -> LiveStats {
+        self.stats
+    }
+
+    /// True while the newest sample is fresh at flight time `t_s`.
+    pub fn is_fresh(&self, t_s: f64) -> bool {
+        self.held
+            .as_ref()
+            .is_some_and(|(arrival, _)| t_s - arrival <= self.timing.timeout_s)
+    }
+
+    /// Weight of the live motion in the cue (0: at rest, 1: live).
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+}
+
+impl MotionSource for LiveSource {
+    fn next(&mut self, t_s: f64, dt_s: f64) -> Result<SourceSample, SourceEnd> {
+        let rate = dt_s / self.timing.fade_s.max(1e-9);
+        self.weight = if self.is_fresh(t_s) {
+            (self.weight + rate).min(1.0)
+        } else {
+            (self.weight - rate).max(0.0)
+        };
+        let rest = MotionSample::AT_REST;
+        let held = self.held.map_or(rest, |(_, s)| s.motion);
+        let s = self.weight * self.weight * (3.0 - 2.0 * self.weight);
+        Ok(SourceSample {
+            motion: MotionSample {
+                specific_force_mps2: rest.specific_force_mps2
+                    + (held.specific_force_mps2 - rest.specific_force_mps2) * s,
+                rates_radps: held.rates_radps * s,
+            },
+            aircraft: None,
+        })
+    }
+
+    fn describe(&self) -> serde_json::Value {
+        serde_json::json!({
+            "kind": "live",
+            "input": self.name,
+            "timeout_s": self.timing.timeout_s,
+            "fade_s": self.timing.fade_s,
+            "packets": self.stats,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    fn sample(t: Option<f64>, fx: f64) -> Result<LiveSample, DecodeError> {
+        Ok(LiveSample {
+            sim_time_s: t,
+            motion: MotionSample {
+                specific_force_mps2: Vector3::new(fx, 0.0, -9.8),
+                rates_radps: Vector3::new(0.0, 0.1, 0.0),
+            },
+        })
+    }
+
+    #[test]
+    fn duplicates_out_of_order_and_bad_packets_are_counted_and_dropped() {
+        let mut s = LiveSource::new("test", LiveTiming::default());
+        s.push(0.0, sample(Some(1.0), 1.0));
+        s.push(0.01, sample(Some(1.0), 2.0));
+        s.push(0.02, sample(Some(0.5), 3.0));
+        s.push(0.03, Err(DecodeError::Malformed));
+        s.push(0.04, Err(DecodeError::Absurd));
+        s.push(0.05, sample(None, 1.0));
+        s.push(0.06, sample(None, 1.0));
+        let st = s.stats();
+        assert_eq!(
+            (
+                st.accepted,
+                st.duplicate,
+                st.out_of_order,
+                st.malformed,
+                st.absurd
+            ),
+            (2, 2, 1, 1, 1)
+        );
+        assert_eq!(st.dropped(), 5);
+    }
+
+    #[test]
+    fn fades_to_rest_on_timeout_and_back_without_a_jump() {
+        let timing = LiveTiming::default();
+        let mut s = LiveSource::new("test", timing);
+        let dt = 0.001;
+        let mut last: Option<f64> = None;
+        let mut max_step = 0.0f64;
+        let mut fx_at = Vec::new();
+        for k in 0..8000 {
+            let t = k as f64 * dt;
+            // Packets at 50 Hz for 3 s, a 2 s pause, then packets again.
+            if k % 20 == 0 && !(3000..5000).contains(&k) {
+                s.push(t, sample(Some(t), 2.0));
+            }
+            let fx = s.next(t, dt).unwrap().motion.specific_force_mps2.x;
+            if let Some(prev) = last {
+                max_step = max_step.max((fx - prev).abs());
+            }
+            last = Some(fx);
+            fx_at.push(fx);
+        }
+        assert!(fx_at[0] < 0.01, "starts at rest");
+        assert!((fx_at[2500] - 2.0).abs() < 1e-12, "live after the fade-in");
+        assert!(fx_at[4900].abs() < 1e-12, "at rest during the pause");
+        assert!((fx_at[7900] - 2.0).abs() < 1e-12, "live again");
+        // A smoothstep over 1 s moves at most 1.5·2 m/s² per second: 3 mm/s² a step.
+        assert!(max_step <= 2.0 * 1.5 * dt + 1e-9, "largest step {max_step}");
+    }
+}

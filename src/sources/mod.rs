@@ -1,0 +1,54 @@
+//! Live motion from flight simulators. Decoders are pure (bytes in, [`LiveSample`] out, no
+//! allocation, no panic on any input); [`LiveSource`] turns timestamped samples into motion at
+//! the flight's fixed step; sockets live at the edge (`src/cli/live.rs`).
+
+pub mod flightgear;
+pub mod live;
+
+pub use live::{LiveSource, LiveStats, LiveTiming};
+
+use crate::cueing::MotionSample;
+
+/// Largest specific-force component a packet may carry (m/s²); beyond it the packet is absurd.
+pub const MAX_SPECIFIC_FORCE_MPS2: f64 = 100.0;
+/// Largest body-rate component a packet may carry (rad/s).
+pub const MAX_RATE_RADPS: f64 = 20.0;
+
+/// What one simulator packet says about the motion at the pilot's head.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LiveSample {
+    /// The simulator's own clock (s), where the packet carries a fine one: orders packets.
+    pub sim_time_s: Option<f64>,
+    /// Specific force and body rates at the pilot's head, body axes, SI.
+    pub motion: MotionSample,
+}
+
+/// Why a packet was dropped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum DecodeError {
+    /// Not a packet of this protocol (size, magic, version).
+    #[error("wrong size, magic or version")]
+    Malformed,
+    /// A value is non-finite or beyond the absurd bounds.
+    #[error("non-finite or absurd value")]
+    Absurd,
+}
+
+/// Check a decoded sample: every component finite and within the absurd bounds.
+pub fn plausible(sample: LiveSample) -> Result<LiveSample, DecodeError> {
+    let m = &sample.motion;
+    let forces_ok = m
+        .specific_force_mps2
+        .iter()
+        .all(|v| v.is_finite() && v.abs() <= MAX_SPECIFIC_FORCE_MPS2);
+    let rates_ok = m
+        .rates_radps
+        .iter()
+        .all(|v| v.is_finite() && v.abs() <= MAX_RATE_RADPS);
+    let time_ok = sample.sim_time_s.is_none_or(f64::is_finite);
+    if forces_ok && rates_ok && time_ok {
+        Ok(sample)
+    } else {
+        Err(DecodeError::Absurd)
+    }
+}

@@ -64,6 +64,9 @@ pub fn decode_native_fdm(packet: &[u8]) -> Result<LiveSample, DecodeError> {
     })
 }
 
+/// The protocol file a user copies to `$FG_ROOT/Protocol/washout.xml`.
+pub const GENERIC_PROTOCOL_XML: &str = include_str!("../../protocols/washout.xml");
+
 /// Fields of one generic-protocol line, in order (see `protocols/washout.xml`).
 pub const GENERIC_FIELDS: [&str; 7] = [
     "/sim/time/elapsed-sec",
@@ -208,6 +211,18 @@ mod tests {
         ] {
             assert!(decode_generic_line(bad).is_err(), "{bad:?}");
         }
+    }
+
+    #[test]
+    fn the_shipped_protocol_file_sends_the_decoded_fields_in_order() {
+        let nodes: Vec<&str> = GENERIC_PROTOCOL_XML
+            .split("<node>")
+            .skip(1)
+            .filter_map(|c| c.split("</node>").next())
+            .collect();
+        assert_eq!(nodes, GENERIC_FIELDS);
+        assert!(GENERIC_PROTOCOL_XML.contains("<var_separator>,</var_separator>"));
+        assert!(GENERIC_PROTOCOL_XML.contains("<line_separator>newline</line_separator>"));
     }
 
     #[test]

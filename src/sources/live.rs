@@ -32,7 +32,7 @@ impl Default for LiveTiming {
     fn default() -> Self {
         LiveTiming {
             timeout_s: 0.2,
-            fade_s: 1.0,
+            fade_s: 0.5,
         }
     }
 }
@@ -184,8 +184,8 @@ mod tests {
         s.push(0.02, sample(Some(0.5), 3.0));
         s.push(0.03, Err(DecodeError::Malformed));
         s.push(0.04, Err(DecodeError::Absurd));
-        s.push(0.05, sample(None, 1.0));
-        s.push(0.06, sample(None, 1.0));
+        s.push(0.05, sample(None, 4.0));
+        s.push(0.06, sample(None, 4.0));
         let st = s.stats();
         assert_eq!(
             (
@@ -225,7 +225,10 @@ mod tests {
         assert!((fx_at[2500] - 2.0).abs() < 1e-12, "live after the fade-in");
         assert!(fx_at[4900].abs() < 1e-12, "at rest during the pause");
         assert!((fx_at[7900] - 2.0).abs() < 1e-12, "live again");
-        // A smoothstep over 1 s moves at most 1.5·2 m/s² per second: 3 mm/s² a step.
-        assert!(max_step <= 2.0 * 1.5 * dt + 1e-9, "largest step {max_step}");
+        // A smoothstep over `fade_s` moves at most 1.5·2 m/s² per fade: 6 mm/s² a step.
+        assert!(
+            max_step <= 2.0 * 1.5 * dt / timing.fade_s + 1e-9,
+            "largest step {max_step}"
+        );
     }
 }

@@ -24,8 +24,9 @@ use washout::sources::{DecodeError, LiveSample, LiveSource, LiveTiming};
 #[derive(clap::Args)]
 pub struct LiveArgs {
     /// `flightgear[:ADDR]` (native FDM, default 127.0.0.1:5501), `flightgear-generic[:ADDR]`
-    /// (protocols/washout.xml, default 127.0.0.1:5600) or `replay:FILE.csv` (a recording in
-    /// the `cue` format played in real time as if live).
+    /// (protocols/washout.xml, default 127.0.0.1:5600), `xplane[:HOST:PORT]` (RREF
+    /// subscription to X-Plane, default 127.0.0.1:49000) or `replay:FILE.csv` (a recording
+    /// in the `cue` format played in real time as if live).
     #[arg(long)]
     source: String,
     /// Comma-separated algorithm names, parameter files and inline variants, or `all`.
@@ -62,7 +63,14 @@ enum Protocol {
 
 /// Where the samples come from.
 enum Input {
+    /// Listen for a simulator's packets on this address.
     Udp(Protocol, SocketAddr),
+    /// Subscribe to X-Plane at `remote`, receiving on `local`.
+    XPlane {
+        remote: SocketAddr,
+        local: SocketAddr,
+    },
+    /// Play a recording in real time.
     Replay(PathBuf),
 }
 
@@ -83,11 +91,26 @@ fn parse_source(spec: &str, listen: Option<SocketAddr>) -> std::result::Result<I
     match kind {
         "flightgear" => Ok(Input::Udp(Protocol::NativeFdm, addr("127.0.0.1:5501")?)),
         "flightgear-generic" => Ok(Input::Udp(Protocol::Generic, addr("127.0.0.1:5600")?)),
+        "xplane" => {
+            let text = if rest.is_empty() {
+                "127.0.0.1:49000"
+            } else {
+                rest
+            };
+            let remote = text.parse().map_err(|_| {
+                InputError::new(
+                    "--source",
+                    format!("`{text}` is not X-Plane's address HOST:PORT (e.g. 127.0.0.1:49000)"),
+                )
+            })?;
+            let local = listen.unwrap_or_else(|| SocketAddr::from(([127, 0, 0, 1], 0)));
+            Ok(Input::XPlane { remote, local })
+        }
         "replay" if !rest.is_empty() => Ok(Input::Replay(PathBuf::from(rest))),
         _ => Err(InputError::new(
             "--source",
             format!(
-                "`{spec}` is not flightgear[:ADDR], flightgear-generic[:ADDR] or replay:FILE.csv"
+                "`{spec}` is not flightgear[:ADDR], flightgear-generic[:ADDR], xplane[:HOST:PORT] or replay:FILE.csv"
             ),
         )),
     }
@@ -111,6 +134,55 @@ fn receive(socket: UdpSocket, protocol: Protocol, tx: mpsc::Sender<Packet>, stop
             return;
         }
     }
+}
+
+/// Rate asked of X-Plane for each dataref (Hz); it sends at most once per frame.
+const XPLANE_RATE_HZ: i32 = 60;
+/// Without a reply for this long, subscribe again (X-Plane restarted).
+const XPLANE_RESUBSCRIBE: Duration = Duration::from_secs(1);
+
+/// Subscribe to X-Plane, receive its RREF replies until `stop`, re-subscribe when they stop,
+/// unsubscribe at the end. One fixed buffer, no allocation per packet.
+fn receive_xplane(
+    socket: UdpSocket,
+    remote: SocketAddr,
+    tx: mpsc::Sender<Packet>,
+    stop: Arc<AtomicBool>,
+) {
+    use washout::sources::xplane::{DATAREFS, RrefValues, rref_request};
+    let subscribe = |freq_hz: i32| {
+        for index in 0..DATAREFS.len() {
+            let _ = socket.send_to(&rref_request(freq_hz, index), remote);
+        }
+    };
+    subscribe(XPLANE_RATE_HZ);
+    let (mut last_reply, mut last_subscribe) = (Instant::now(), Instant::now());
+    let mut values = RrefValues::default();
+    let mut buf = [0u8; 2048];
+    while !stop.load(Ordering::Relaxed) {
+        if let Ok((n, from)) = socket.recv_from(&mut buf)
+            && from.ip() == remote.ip()
+        {
+            let at = Instant::now();
+            last_reply = at;
+            let decoded = match values.update(&buf[..n]) {
+                Ok(()) => values.sample(),
+                Err(e) => Some(Err(e)),
+            };
+            if let Some(packet) = decoded
+                && tx.send((at, packet)).is_err()
+            {
+                break;
+            }
+        }
+        if last_reply.elapsed() > XPLANE_RESUBSCRIBE
+            && last_subscribe.elapsed() > XPLANE_RESUBSCRIBE
+        {
+            subscribe(XPLANE_RATE_HZ);
+            last_subscribe = Instant::now();
+        }
+    }
+    subscribe(0);
 }
 
 /// Play a recording in real time, as if each row arrived when its time comes.
@@ -158,10 +230,8 @@ fn stroke_use_pct(row: &Row, rig: &Rig) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The `p` quantile of a sorted, non-empty list.
 fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
@@ -205,6 +275,20 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
             eprintln!("washout live: listening on {addr} ({protocol:?})");
             let stop = Arc::clone(&stop);
             std::thread::spawn(move || receive(socket, protocol, tx, stop))
+        }
+        Input::XPlane { remote, local } => {
+            let socket = UdpSocket::bind(local).map_err(|e| {
+                InputError::new("--listen", format!("cannot listen on {local}: {e}"))
+            })?;
+            socket
+                .set_read_timeout(Some(Duration::from_millis(50)))
+                .map_err(|e| Error::internal(e.to_string()))?;
+            let bound = socket
+                .local_addr()
+                .map_err(|e| Error::internal(e.to_string()))?;
+            eprintln!("washout live: listening on {bound}, subscribing to X-Plane at {remote}");
+            let stop = Arc::clone(&stop);
+            std::thread::spawn(move || receive_xplane(socket, remote, tx, stop))
         }
         Input::Replay(path) => {
             let samples = super::cue::load_recording_samples(&path)?;
@@ -306,8 +390,17 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         (Some(a), Some(b)) if wall_s > 0.0 => format!("{:.1} %", 100.0 * (b - a) / wall_s),
         _ => "unknown".into(),
     };
+    let latency = if latencies_ms.is_empty() {
+        "no packet".to_string()
+    } else {
+        format!(
+            "p50 {:.2} ms, p99 {:.2} ms",
+            percentile(&latencies_ms, 0.5),
+            percentile(&latencies_ms, 0.99)
+        )
+    };
     eprintln!(
-        "washout live: {:.1} s, {} packets used, {} dropped ({} malformed, {} absurd, {} duplicate, {} out of order); packet → platform command p50 {:.2} ms, p99 {:.2} ms; CPU {cpu} of one core",
+        "washout live: {:.1} s, {} packets used, {} dropped ({} malformed, {} absurd, {} duplicate, {} out of order); packet → platform command {latency}; CPU {cpu} of one core",
         wall_s,
         stats.accepted,
         stats.dropped(),
@@ -315,8 +408,6 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         stats.absurd,
         stats.duplicate,
         stats.out_of_order,
-        percentile(&latencies_ms, 0.5),
-        percentile(&latencies_ms, 0.99),
     );
     if let Some(mut out) = out.take() {
         let t_s = flight.t_s();

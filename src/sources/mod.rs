@@ -4,6 +4,7 @@
 
 pub mod flightgear;
 pub mod live;
+pub mod xplane;
 
 pub use live::{LiveSource, LiveStats, LiveTiming};
 

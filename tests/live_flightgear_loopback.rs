@@ -19,6 +19,33 @@ fn packet(accel_fps2: [f32; 3], thetadot_radps: f32) -> Vec<u8> {
     b
 }
 
+/// Start `washout live ARGS --record DIR` and wait until it listens; returns the child and
+/// its stderr, positioned after the `listening on` line.
+fn start_live(
+    args: &[&str],
+    dir: &std::path::Path,
+) -> (
+    std::process::Child,
+    std::io::BufReader<std::process::ChildStderr>,
+) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_washout"))
+        .arg("live")
+        .args(args)
+        .arg("--record")
+        .arg(dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Send only once it listens, so that every packet sent is received.
+    let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    while !line.contains("listening on") {
+        line.clear();
+        assert!(std::io::BufRead::read_line(&mut stderr, &mut line).unwrap() > 0);
+    }
+    (child, stderr)
+}
+
 fn free_port() -> u16 {
     UdpSocket::bind("127.0.0.1:0")
         .unwrap()
@@ -32,28 +59,18 @@ fn live_flightgear_follows_fades_and_resumes() {
     let port = free_port();
     let dir = std::env::temp_dir().join(format!("washout-live-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_washout"))
-        .args([
-            "live",
+    let source = format!("flightgear:127.0.0.1:{port}");
+    let (mut child, mut stderr) = start_live(
+        &[
             "--source",
-            &format!("flightgear:127.0.0.1:{port}"),
+            &source,
             "--cueing",
             "classical",
             "--exit-after",
             "6",
-            "--record",
-        ])
-        .arg(&dir)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Send only once it listens, so that every packet sent is received.
-    let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
-    let mut line = String::new();
-    while !line.contains("listening on") {
-        line.clear();
-        assert!(std::io::BufRead::read_line(&mut stderr, &mut line).unwrap() > 0);
-    }
+        ],
+        &dir,
+    );
     let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
     let mut rng = rand::rngs::StdRng::seed_from_u64(5);
     let start = Instant::now();
@@ -158,25 +175,8 @@ fn live_flightgear_generic_uses_body_rates_and_drops_stale_lines() {
     let port = free_port();
     let dir = std::env::temp_dir().join(format!("washout-live-generic-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_washout"))
-        .args([
-            "live",
-            "--source",
-            &format!("flightgear-generic:127.0.0.1:{port}"),
-            "--exit-after",
-            "2",
-            "--record",
-        ])
-        .arg(&dir)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
-    let mut line = String::new();
-    while !line.contains("listening on") {
-        line.clear();
-        assert!(std::io::BufRead::read_line(&mut stderr, &mut line).unwrap() > 0);
-    }
+    let source = format!("flightgear-generic:127.0.0.1:{port}");
+    let (mut child, _stderr) = start_live(&["--source", &source, "--exit-after", "2"], &dir);
     let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
     let send = |text: &str| {
         socket

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use washout::cueing::parse_list;
 use washout::error::{Error, InputError, Result};
 use washout::outdir::OutDir;
-use washout::pipeline::{Flight, LaneLog, Rates, Row, RunResult, Termination};
+use washout::pipeline::{Flight, Rates, Row, Termination};
 use washout::platform::Rig;
 use washout::scenario::recorder::{self, RunInfo};
 use washout::sources::flightgear::{decode_generic_line, decode_native_fdm};
@@ -411,21 +411,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     );
     if let Some(mut out) = out.take() {
         let t_s = flight.t_s();
-        let result = RunResult {
-            source: washout::pipeline::MotionSource::describe(flight.source()),
-            lanes: flight
-                .lanes()
-                .iter()
-                .zip(logs)
-                .map(|(lane, rows)| LaneLog {
-                    spec: lane.spec().clone(),
-                    parameters: lane.parameters(),
-                    limited_steps: lane.limited_steps(),
-                    rows,
-                })
-                .collect(),
-            termination: Termination::EndOfInput { t_s },
-        };
+        let result = flight.result(logs, Termination::EndOfInput { t_s });
         recorder::stage_lanes(&mut out, &result)?;
         let info = RunInfo {
             mode: "live",

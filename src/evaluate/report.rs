@@ -294,3 +294,42 @@ pub fn report_md(
     );
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluate::{Thresholds, evaluate};
+    use crate::platform::Rig;
+
+    fn entry(label: &str, rows: usize) -> Entry {
+        let rig = Rig::load("default").unwrap();
+        Entry {
+            label: label.into(),
+            algorithm: "classical".into(),
+            parameters: serde_json::Value::Null,
+            rows,
+            metrics: evaluate(&[], &rig, &Thresholds::default()),
+        }
+    }
+
+    #[test]
+    fn an_early_end_is_said_first_and_lanes_without_rows_are_not_ranked() {
+        let entries = [entry("scored", 500), entry("empty", 0)];
+        let why = "the flight model diverged at t = 3.000 s (body rate 6.0e1 rad/s)";
+        let md = report_md("t", "s", "rig", &entries, &[], &[], Some(why));
+        let top: String = md.lines().take(3).collect::<Vec<_>>().join("\n");
+        assert!(
+            top.contains("The flight ended early") && top.contains(why),
+            "{top}"
+        );
+        assert!(md.contains("`empty` is not ranked"), "{md}");
+        let ranking = &md[md.find("## Ranking").unwrap()..md.find("## Best").unwrap()];
+        assert!(ranking.contains("| 1 | scored |"), "{ranking}");
+        assert!(!ranking.contains("empty"), "{ranking}");
+        let best = &md[md.find("## Best").unwrap()..];
+        assert!(!best.contains("**empty**"));
+        // A complete flight says nothing of the kind.
+        let md = report_md("t", "s", "rig", &entries[..1], &[], &[], None);
+        assert!(!md.contains("ended early"));
+    }
+}

@@ -177,6 +177,12 @@ impl<S: MotionSource> Flight<S> {
                 Err(end) => break end,
             }
         };
+        self.result(logs, termination)
+    }
+
+    /// The flight's result: `logs` (one list of rows per lane, in lane order) with each
+    /// lane's parameters and limiter count, how it ended, and the source's description.
+    pub fn result(&self, logs: Vec<Vec<Row>>, termination: Termination) -> RunResult {
         RunResult {
             source: self.source.describe(),
             lanes: self

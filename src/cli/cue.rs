@@ -28,20 +28,10 @@ pub struct CueArgs {
     rates: RateArgs,
 }
 
-/// Read and parse a recording's samples; errors name the file, line and column.
-pub fn load_recording_samples(
-    path: &std::path::Path,
-) -> std::result::Result<Vec<(f64, washout::cueing::MotionSample)>, InputError> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::new(&name, format!("cannot read: {e}")))?;
-    replay::parse(&name, &text)
-}
-
 /// A recording as a motion source.
 pub fn load_recording(path: &std::path::Path) -> std::result::Result<RecordedSource, InputError> {
     let name = path.display().to_string();
-    Ok(RecordedSource::new(name, load_recording_samples(path)?))
+    Ok(RecordedSource::new(name, replay::load(path)?))
 }
 
 pub fn cue(args: CueArgs) -> Result<ExitCode> {

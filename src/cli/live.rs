@@ -1,15 +1,15 @@
 //! `washout live --source SOURCE`: motion from a running simulator through every algorithm
-//! in real time. The socket (or the replayed file) is read on its own thread; the flight
-//! steps at the fixed rate on this one, with flight time = wall time since the start.
+//! in real time. The socket (or the replayed file) is read on its own thread
+//! ([`LiveLink`]); the flight steps at the fixed rate on this one, with flight time = wall time
+//! since the start.
 
 use super::args::PlatformArgs;
 use std::io::IsTerminal;
-use std::net::{SocketAddr, UdpSocket};
+use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
 use std::time::{Duration, Instant};
 use washout::cueing::parse_list;
 use washout::error::{Error, InputError, Result};
@@ -17,8 +17,7 @@ use washout::outdir::OutDir;
 use washout::pipeline::{Flight, Rates, Row, Termination};
 use washout::platform::Rig;
 use washout::scenario::recorder::{self, RunInfo};
-use washout::sources::flightgear::{decode_generic_line, decode_native_fdm};
-use washout::sources::{DecodeError, LiveSample, LiveSource, LiveTiming};
+use washout::sources::{LiveLink, LiveSource, LiveTiming, SourceSpec};
 
 /// Arguments of `live`.
 #[derive(clap::Args)]
@@ -52,163 +51,6 @@ pub struct LiveArgs {
     /// Age after which packets count as stopped and the cue fades to 1 g level flight (s).
     #[arg(long, default_value_t = 0.2)]
     timeout: f64,
-}
-
-/// What a packet on the wire is.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Protocol {
-    NativeFdm,
-    Generic,
-}
-
-/// Where the samples come from.
-enum Input {
-    /// Listen for a simulator's packets on this address.
-    Udp(Protocol, SocketAddr),
-    /// Subscribe to X-Plane at `remote`, receiving on `local`.
-    XPlane {
-        remote: SocketAddr,
-        local: SocketAddr,
-    },
-    /// Play a recording in real time.
-    Replay(PathBuf),
-}
-
-fn parse_source(spec: &str, listen: Option<SocketAddr>) -> std::result::Result<Input, InputError> {
-    let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
-    let addr = |default: &str| -> std::result::Result<SocketAddr, InputError> {
-        if let Some(a) = listen {
-            return Ok(a);
-        }
-        let text = if rest.is_empty() { default } else { rest };
-        text.parse().map_err(|_| {
-            InputError::new(
-                "--source",
-                format!("`{text}` is not an address HOST:PORT (e.g. 127.0.0.1:5501)"),
-            )
-        })
-    };
-    match kind {
-        "flightgear" => Ok(Input::Udp(Protocol::NativeFdm, addr("127.0.0.1:5501")?)),
-        "flightgear-generic" => Ok(Input::Udp(Protocol::Generic, addr("127.0.0.1:5600")?)),
-        "xplane" => {
-            let text = if rest.is_empty() {
-                "127.0.0.1:49000"
-            } else {
-                rest
-            };
-            let remote = text.parse().map_err(|_| {
-                InputError::new(
-                    "--source",
-                    format!("`{text}` is not X-Plane's address HOST:PORT (e.g. 127.0.0.1:49000)"),
-                )
-            })?;
-            let local = listen.unwrap_or_else(|| SocketAddr::from(([127, 0, 0, 1], 0)));
-            Ok(Input::XPlane { remote, local })
-        }
-        "replay" if !rest.is_empty() => Ok(Input::Replay(PathBuf::from(rest))),
-        _ => Err(InputError::new(
-            "--source",
-            format!(
-                "`{spec}` is not flightgear[:ADDR], flightgear-generic[:ADDR], xplane[:HOST:PORT] or replay:FILE.csv"
-            ),
-        )),
-    }
-}
-
-type Packet = (Instant, std::result::Result<LiveSample, DecodeError>);
-
-/// Receive datagrams until `stop`; one fixed buffer, no allocation per packet.
-fn receive(socket: UdpSocket, protocol: Protocol, tx: mpsc::Sender<Packet>, stop: Arc<AtomicBool>) {
-    let mut buf = [0u8; 2048];
-    while !stop.load(Ordering::Relaxed) {
-        let Ok((n, _from)) = socket.recv_from(&mut buf) else {
-            continue;
-        };
-        let at = Instant::now();
-        let decoded = match protocol {
-            Protocol::NativeFdm => decode_native_fdm(&buf[..n]),
-            Protocol::Generic => decode_generic_line(&buf[..n]),
-        };
-        if tx.send((at, decoded)).is_err() {
-            return;
-        }
-    }
-}
-
-/// Rate asked of X-Plane for each dataref (Hz); it sends at most once per frame.
-const XPLANE_RATE_HZ: i32 = 60;
-/// Without a reply for this long, subscribe again (X-Plane restarted).
-const XPLANE_RESUBSCRIBE: Duration = Duration::from_secs(1);
-
-/// Subscribe to X-Plane, receive its RREF replies until `stop`, re-subscribe when they stop,
-/// unsubscribe at the end. One fixed buffer, no allocation per packet.
-fn receive_xplane(
-    socket: UdpSocket,
-    remote: SocketAddr,
-    tx: mpsc::Sender<Packet>,
-    stop: Arc<AtomicBool>,
-) {
-    use washout::sources::xplane::{DATAREFS, RrefValues, rref_request};
-    let subscribe = |freq_hz: i32| {
-        for index in 0..DATAREFS.len() {
-            let _ = socket.send_to(&rref_request(freq_hz, index), remote);
-        }
-    };
-    subscribe(XPLANE_RATE_HZ);
-    let (mut last_reply, mut last_subscribe) = (Instant::now(), Instant::now());
-    let mut values = RrefValues::default();
-    let mut buf = [0u8; 2048];
-    while !stop.load(Ordering::Relaxed) {
-        if let Ok((n, from)) = socket.recv_from(&mut buf)
-            && from.ip() == remote.ip()
-        {
-            let at = Instant::now();
-            last_reply = at;
-            let decoded = match values.update(&buf[..n]) {
-                Ok(()) => values.sample(),
-                Err(e) => Some(Err(e)),
-            };
-            if let Some(packet) = decoded
-                && tx.send((at, packet)).is_err()
-            {
-                break;
-            }
-        }
-        if last_reply.elapsed() > XPLANE_RESUBSCRIBE
-            && last_subscribe.elapsed() > XPLANE_RESUBSCRIBE
-        {
-            subscribe(XPLANE_RATE_HZ);
-            last_subscribe = Instant::now();
-        }
-    }
-    subscribe(0);
-}
-
-/// Play a recording in real time, as if each row arrived when its time comes.
-fn replay(
-    samples: Vec<(f64, washout::cueing::MotionSample)>,
-    tx: mpsc::Sender<Packet>,
-    stop: Arc<AtomicBool>,
-) {
-    let start = Instant::now();
-    let t0 = samples.first().map_or(0.0, |s| s.0);
-    for (t, motion) in samples {
-        let due = start + Duration::from_secs_f64((t - t0).max(0.0));
-        while Instant::now() < due {
-            if stop.load(Ordering::Relaxed) {
-                return;
-            }
-            std::thread::sleep((due - Instant::now()).min(Duration::from_millis(5)));
-        }
-        let sample = LiveSample {
-            sim_time_s: Some(t),
-            motion,
-        };
-        if tx.send((Instant::now(), Ok(sample))).is_err() {
-            return;
-        }
-    }
 }
 
 /// CPU time of this process so far (s), from /proc (Linux); `None` elsewhere.
@@ -249,7 +91,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         )
         .into());
     }
-    let input = parse_source(&args.source, args.listen)?;
+    let spec = SourceSpec::parse(&args.source, args.listen)?;
     let rig = Rig::load(&args.platform.platform)?;
     let specs = parse_list(&args.cueing)?;
     let mut out = match &args.record {
@@ -262,40 +104,9 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
             .map_err(|e| Error::internal(format!("cannot handle SIGINT/SIGTERM: {e}")))?;
     }
-    let (tx, rx) = mpsc::channel::<Packet>();
     let name = args.source.clone();
-    let receiver = match input {
-        Input::Udp(protocol, addr) => {
-            let socket = UdpSocket::bind(addr).map_err(|e| {
-                InputError::new("--source", format!("cannot listen on {addr}: {e}"))
-            })?;
-            socket
-                .set_read_timeout(Some(Duration::from_millis(50)))
-                .map_err(|e| Error::internal(e.to_string()))?;
-            eprintln!("washout live: listening on {addr} ({protocol:?})");
-            let stop = Arc::clone(&stop);
-            std::thread::spawn(move || receive(socket, protocol, tx, stop))
-        }
-        Input::XPlane { remote, local } => {
-            let socket = UdpSocket::bind(local).map_err(|e| {
-                InputError::new("--listen", format!("cannot listen on {local}: {e}"))
-            })?;
-            socket
-                .set_read_timeout(Some(Duration::from_millis(50)))
-                .map_err(|e| Error::internal(e.to_string()))?;
-            let bound = socket
-                .local_addr()
-                .map_err(|e| Error::internal(e.to_string()))?;
-            eprintln!("washout live: listening on {bound}, subscribing to X-Plane at {remote}");
-            let stop = Arc::clone(&stop);
-            std::thread::spawn(move || receive_xplane(socket, remote, tx, stop))
-        }
-        Input::Replay(path) => {
-            let samples = super::cue::load_recording_samples(&path)?;
-            let stop = Arc::clone(&stop);
-            std::thread::spawn(move || replay(samples, tx, stop))
-        }
-    };
+    let link = LiveLink::open(&spec)?;
+    eprintln!("washout live: {}", link.description);
     let timing = LiveTiming {
         timeout_s: args.timeout,
         ..LiveTiming::default()
@@ -322,14 +133,8 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         if stop.load(Ordering::Relaxed) || args.exit_after.is_some_and(|t| elapsed >= t) {
             break;
         }
-        while let Ok((at, packet)) = rx.try_recv() {
-            let fresh = packet.is_ok();
-            flight
-                .source_mut()
-                .push(at.duration_since(start).as_secs_f64(), packet);
-            if fresh {
-                pending_arrival = Some(at);
-            }
+        if let Some(at) = link.drain_into(flight.source_mut(), start) {
+            pending_arrival = Some(at);
         }
         // Catch up to wall time, at most 0.25 s of steps at once.
         let target = (elapsed / rates.dt_s()).floor() as u64;
@@ -381,8 +186,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     if interactive {
         eprintln!();
     }
-    stop.store(true, Ordering::Relaxed);
-    let _ = receiver.join();
+    drop(link);
     let wall_s = start.elapsed().as_secs_f64();
     let stats = flight.source().stats();
     latencies_ms.sort_by(f64::total_cmp);

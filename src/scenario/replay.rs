@@ -12,6 +12,14 @@ pub const REQUIRED: [&str; 7] = [
     "t_s", "f_x_mps2", "f_y_mps2", "f_z_mps2", "p_radps", "q_radps", "r_radps",
 ];
 
+/// Read and parse a recording file; errors name the file, line and column.
+pub fn load(path: &std::path::Path) -> Result<Vec<(f64, MotionSample)>, InputError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::new(&name, format!("cannot read: {e}")))?;
+    parse(&name, &text)
+}
+
 /// Parse the CSV text; errors name the file, line and column.
 pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputError> {
     let mut reader = csv::ReaderBuilder::new()

@@ -1,11 +1,13 @@
 //! Live motion from flight simulators. Decoders are pure (bytes in, [`LiveSample`] out, no
 //! allocation, no panic on any input); [`LiveSource`] turns timestamped samples into motion at
-//! the flight's fixed step; sockets live at the edge (`src/cli/live.rs`).
+//! the flight's fixed step; [`link::LiveLink`] is the socket (or file) edge, on its own thread.
 
 pub mod flightgear;
+pub mod link;
 pub mod live;
 pub mod xplane;
 
+pub use link::{LiveLink, SourceSpec};
 pub use live::{LiveSource, LiveStats, LiveTiming};
 
 use crate::cueing::MotionSample;

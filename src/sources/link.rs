@@ -1,0 +1,313 @@
+//! The network (or file) edge of a live source: [`SourceSpec`] says where motion comes from,
+//! [`LiveLink`] receives it on its own thread (one fixed buffer, no allocation per packet) and
+//! hands timestamped samples to a [`LiveSource`]. `washout live` and the window both use it.
+
+use super::flightgear::{decode_generic_line, decode_native_fdm};
+use super::xplane::{DATAREFS, RrefValues, rref_request};
+use super::{DecodeError, LiveSample, LiveSource};
+use crate::cueing::MotionSample;
+use crate::error::InputError;
+use std::net::{SocketAddr, UdpSocket};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// What a datagram from FlightGear is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Protocol {
+    /// FlightGear's native FDM packet (versions 24 and 25).
+    NativeFdm,
+    /// One line of FlightGear's generic protocol with `protocols/washout.xml`.
+    Generic,
+}
+
+/// Where live motion comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SourceSpec {
+    /// Listen for FlightGear's datagrams on this address.
+    FlightGear(Protocol, SocketAddr),
+    /// Subscribe to X-Plane at `remote`, receiving on `local` (port 0: any free port).
+    XPlane {
+        /// X-Plane's own UDP address (its port 49000 by default).
+        remote: SocketAddr,
+        /// The address replies come back to.
+        local: SocketAddr,
+    },
+    /// Play a recording (the `cue` input format) in real time, as if live.
+    Replay(PathBuf),
+}
+
+/// FlightGear native FDM's default address (`--native-fdm=socket,out,60,127.0.0.1,5501,udp`).
+pub const FLIGHTGEAR_DEFAULT: &str = "127.0.0.1:5501";
+/// FlightGear generic protocol's default address.
+pub const FLIGHTGEAR_GENERIC_DEFAULT: &str = "127.0.0.1:5600";
+/// X-Plane's default UDP address.
+pub const XPLANE_DEFAULT: &str = "127.0.0.1:49000";
+
+fn address(text: &str, what: &str, example: &str) -> Result<SocketAddr, InputError> {
+    text.parse().map_err(|_| {
+        InputError::new(
+            "--source",
+            format!("`{text}` is not {what} HOST:PORT (e.g. {example})"),
+        )
+    })
+}
+
+impl SourceSpec {
+    /// Parse `flightgear[:ADDR]`, `flightgear-generic[:ADDR]`, `xplane[:HOST:PORT]` or
+    /// `replay:FILE.csv`. `listen` overrides the listening address (for X-Plane: the local one).
+    pub fn parse(spec: &str, listen: Option<SocketAddr>) -> Result<Self, InputError> {
+        let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
+        let or_default = |default: &'static str| if rest.is_empty() { default } else { rest };
+        let listen_on = |default: &'static str| match listen {
+            Some(a) => Ok(a),
+            None => address(or_default(default), "an address", default),
+        };
+        match kind {
+            "flightgear" => Ok(Self::FlightGear(
+                Protocol::NativeFdm,
+                listen_on(FLIGHTGEAR_DEFAULT)?,
+            )),
+            "flightgear-generic" => Ok(Self::FlightGear(
+                Protocol::Generic,
+                listen_on(FLIGHTGEAR_GENERIC_DEFAULT)?,
+            )),
+            "xplane" => Ok(Self::XPlane {
+                remote: address(
+                    or_default(XPLANE_DEFAULT),
+                    "X-Plane's address",
+                    XPLANE_DEFAULT,
+                )?,
+                local: listen.unwrap_or_else(|| SocketAddr::from(([127, 0, 0, 1], 0))),
+            }),
+            "replay" if !rest.is_empty() => Ok(Self::Replay(PathBuf::from(rest))),
+            _ => Err(InputError::new(
+                "--source",
+                format!(
+                    "`{spec}` is not flightgear[:ADDR], flightgear-generic[:ADDR], xplane[:HOST:PORT] or replay:FILE.csv"
+                ),
+            )),
+        }
+    }
+
+    /// The spec written back in the `--source` syntax.
+    pub fn to_spec(&self) -> String {
+        match self {
+            Self::FlightGear(Protocol::NativeFdm, a) => format!("flightgear:{a}"),
+            Self::FlightGear(Protocol::Generic, a) => format!("flightgear-generic:{a}"),
+            Self::XPlane { remote, .. } => format!("xplane:{remote}"),
+            Self::Replay(p) => format!("replay:{}", p.display()),
+        }
+    }
+}
+
+/// One received sample, stamped with its arrival.
+type Packet = (Instant, Result<LiveSample, DecodeError>);
+
+/// A running receiver: its thread stops (and X-Plane is unsubscribed) when the link is dropped.
+pub struct LiveLink {
+    rx: mpsc::Receiver<Packet>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+    /// What the link listens on or plays, for the user.
+    pub description: String,
+}
+
+impl LiveLink {
+    /// Bind the socket (or read the recording) and start receiving. Errors name the spec.
+    pub fn open(spec: &SourceSpec) -> Result<Self, InputError> {
+        let (tx, rx) = mpsc::channel::<Packet>();
+        let stop = Arc::new(AtomicBool::new(false));
+        let bind = |addr: SocketAddr, flag: &str| -> Result<UdpSocket, InputError> {
+            let socket = UdpSocket::bind(addr)
+                .map_err(|e| InputError::new(flag, format!("cannot listen on {addr}: {e}")))?;
+            socket
+                .set_read_timeout(Some(Duration::from_millis(50)))
+                .map_err(|e| InputError::new(flag, format!("cannot set a timeout: {e}")))?;
+            Ok(socket)
+        };
+        let thread_stop = Arc::clone(&stop);
+        let (thread, description) = match spec.clone() {
+            SourceSpec::FlightGear(protocol, addr) => {
+                let socket = bind(addr, "--source")?;
+                let description = format!("listening on {addr} ({protocol:?})");
+                let handle = std::thread::spawn(move || receive(socket, protocol, tx, thread_stop));
+                (handle, description)
+            }
+            SourceSpec::XPlane { remote, local } => {
+                let socket = bind(local, "--listen")?;
+                let bound = socket.local_addr().map_or(local, |a| a);
+                let description =
+                    format!("listening on {bound}, subscribing to X-Plane at {remote}");
+                let handle =
+                    std::thread::spawn(move || receive_xplane(socket, remote, tx, thread_stop));
+                (handle, description)
+            }
+            SourceSpec::Replay(path) => {
+                let samples = crate::scenario::replay::load(&path)?;
+                let description = format!("replaying {} in real time", path.display());
+                let handle = std::thread::spawn(move || replay(samples, tx, thread_stop));
+                (handle, description)
+            }
+        };
+        Ok(Self {
+            rx,
+            stop,
+            thread: Some(thread),
+            description,
+        })
+    }
+
+    /// Hand every sample received so far to `source`, arrival times in seconds since `start`.
+    /// Returns the arrival of the newest well-formed sample, if any came.
+    pub fn drain_into(&self, source: &mut LiveSource, start: Instant) -> Option<Instant> {
+        let mut newest = None;
+        while let Ok((at, packet)) = self.rx.try_recv() {
+            if packet.is_ok() {
+                newest = Some(at);
+            }
+            source.push(at.saturating_duration_since(start).as_secs_f64(), packet);
+        }
+        newest
+    }
+
+    /// Whether the receiving thread has ended (a replay played to its end).
+    pub fn finished(&self) -> bool {
+        self.thread.as_ref().is_none_or(JoinHandle::is_finished)
+    }
+}
+
+impl Drop for LiveLink {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+/// Receive datagrams until `stop`; one fixed buffer, no allocation per packet.
+fn receive(socket: UdpSocket, protocol: Protocol, tx: mpsc::Sender<Packet>, stop: Arc<AtomicBool>) {
+    let mut buf = [0u8; 2048];
+    while !stop.load(Ordering::Relaxed) {
+        let Ok((n, _from)) = socket.recv_from(&mut buf) else {
+            continue;
+        };
+        let at = Instant::now();
+        let decoded = match protocol {
+            Protocol::NativeFdm => decode_native_fdm(&buf[..n]),
+            Protocol::Generic => decode_generic_line(&buf[..n]),
+        };
+        if tx.send((at, decoded)).is_err() {
+            return;
+        }
+    }
+}
+
+/// Rate asked of X-Plane for each dataref (Hz); it sends at most once per frame.
+const XPLANE_RATE_HZ: i32 = 60;
+/// Without a reply for this long, subscribe again (X-Plane restarted).
+const XPLANE_RESUBSCRIBE: Duration = Duration::from_secs(1);
+
+/// Subscribe to X-Plane, receive its RREF replies until `stop`, re-subscribe when they stop,
+/// unsubscribe at the end. One fixed buffer, no allocation per packet.
+fn receive_xplane(
+    socket: UdpSocket,
+    remote: SocketAddr,
+    tx: mpsc::Sender<Packet>,
+    stop: Arc<AtomicBool>,
+) {
+    let subscribe = |freq_hz: i32| {
+        for index in 0..DATAREFS.len() {
+            let _ = socket.send_to(&rref_request(freq_hz, index), remote);
+        }
+    };
+    subscribe(XPLANE_RATE_HZ);
+    let (mut last_reply, mut last_subscribe) = (Instant::now(), Instant::now());
+    let mut values = RrefValues::default();
+    let mut buf = [0u8; 2048];
+    while !stop.load(Ordering::Relaxed) {
+        if let Ok((n, from)) = socket.recv_from(&mut buf)
+            && from.ip() == remote.ip()
+        {
+            let at = Instant::now();
+            last_reply = at;
+            let decoded = match values.update(&buf[..n]) {
+                Ok(()) => values.sample(),
+                Err(e) => Some(Err(e)),
+            };
+            if let Some(packet) = decoded
+                && tx.send((at, packet)).is_err()
+            {
+                break;
+            }
+        }
+        if last_reply.elapsed() > XPLANE_RESUBSCRIBE
+            && last_subscribe.elapsed() > XPLANE_RESUBSCRIBE
+        {
+            subscribe(XPLANE_RATE_HZ);
+            last_subscribe = Instant::now();
+        }
+    }
+    subscribe(0);
+}
+
+/// Play a recording in real time, as if each row arrived when its time comes.
+fn replay(samples: Vec<(f64, MotionSample)>, tx: mpsc::Sender<Packet>, stop: Arc<AtomicBool>) {
+    let start = Instant::now();
+    let t0 = samples.first().map_or(0.0, |s| s.0);
+    for (t, motion) in samples {
+        let due = start + Duration::from_secs_f64((t - t0).max(0.0));
+        while Instant::now() < due {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            std::thread::sleep((due - Instant::now()).min(Duration::from_millis(5)));
+        }
+        let sample = LiveSample {
+            sim_time_s: Some(t),
+            motion,
+        };
+        if tx.send((Instant::now(), Ok(sample))).is_err() {
+            return;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_parse_with_defaults_and_overrides() {
+        let native = SourceSpec::parse("flightgear", None).unwrap();
+        assert_eq!(
+            native,
+            SourceSpec::FlightGear(Protocol::NativeFdm, FLIGHTGEAR_DEFAULT.parse().unwrap())
+        );
+        let listen: SocketAddr = "0.0.0.0:7000".parse().unwrap();
+        assert_eq!(
+            SourceSpec::parse("flightgear-generic:127.0.0.1:1", Some(listen)).unwrap(),
+            SourceSpec::FlightGear(Protocol::Generic, listen)
+        );
+        let xp = SourceSpec::parse("xplane:10.0.0.2:49000", None).unwrap();
+        assert_eq!(xp.to_spec(), "xplane:10.0.0.2:49000");
+        assert_eq!(
+            SourceSpec::parse("replay:a.csv", None).unwrap(),
+            SourceSpec::Replay("a.csv".into())
+        );
+        for bad in [
+            "replay",
+            "replay:",
+            "udp:1",
+            "flightgear:nowhere",
+            "xplane:1.2.3.4",
+        ] {
+            let e = SourceSpec::parse(bad, None).unwrap_err();
+            assert!(e.to_string().contains("--source"), "{bad}: {e}");
+        }
+    }
+}

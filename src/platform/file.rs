@@ -58,6 +58,9 @@ pub struct PlatformFile {
     pub leg_margin_m: f64,
     /// Largest leg speed (m/s); none if omitted.
     pub leg_max_speed_mps: Option<f64>,
+    /// Largest leg acceleration (m/s²); none if omitted.
+    #[serde(default)]
+    pub leg_max_accel_mps2: Option<f64>,
     /// Largest base-joint angle, leg from vertical (degrees).
     pub base_joint_max_angle_deg: f64,
     /// Largest top-joint angle, leg's deviation from perpendicular to the joint's radial
@@ -123,6 +126,9 @@ impl Rig {
         )?;
         if let Some(v) = file.leg_max_speed_mps {
             c.positive("leg_max_speed_mps", v)?;
+        }
+        if let Some(v) = file.leg_max_accel_mps2 {
+            c.positive("leg_max_accel_mps2", v)?;
         }
         c.range(
             "base_joint_max_angle_deg",
@@ -194,6 +200,7 @@ impl Rig {
             leg_max_m: file.leg_max_m,
             leg_margin_m: file.leg_margin_m,
             leg_max_speed_mps: file.leg_max_speed_mps,
+            leg_max_accel_mps2: file.leg_max_accel_mps2,
             base_joint_max_angle_rad: file.base_joint_max_angle_deg.to_radians(),
             top_joint_max_angle_rad: file.top_joint_max_angle_deg.to_radians(),
             pilot_head_m: Vector3::from(file.pilot_head_m),

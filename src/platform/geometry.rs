@@ -22,6 +22,9 @@ pub struct Rig {
     pub leg_margin_m: f64,
     /// Largest leg speed (m/s), where the rig has one.
     pub leg_max_speed_mps: Option<f64>,
+    /// Largest leg acceleration (m/s²), where the rig has one (used by the rig output's
+    /// safety layer).
+    pub leg_max_accel_mps2: Option<f64>,
     /// Largest angle between a leg and its base joint's axis (rad).
     pub base_joint_max_angle_rad: f64,
     /// Largest angle between a leg and its top joint's axis (rad).

@@ -1,6 +1,7 @@
 //! The interactive window under Xvfb: `washout fly --exit-after 5 --screenshot s.png` saves
-//! a screenshot that shows the rig and the live plots. Needs `xvfb-run` (`make deps`); skips
-//! loudly without it, and fails under `CI=true`.
+//! a screenshot that shows the rig and the live plots, flying the built-in aircraft and a
+//! recording replayed as a live source. Needs `xvfb-run` (`make deps`); skips loudly without
+//! it, and fails under `CI=true`.
 #![cfg(feature = "gui")]
 
 use std::process::Command;
@@ -36,31 +37,26 @@ fn drawn_pixels(img: &image::RgbaImage, x0: u32, y0: u32, x1: u32, y1: u32) -> (
     (drawn, total)
 }
 
-#[test]
-fn fly_window_screenshot_shows_rig_and_plots() {
+/// `washout fly ARGS --exit-after 5 --fresh --screenshot …` under Xvfb; `None` (skipped)
+/// without xvfb-run outside CI.
+fn fly_screenshot(tag: &str, args: &[&str]) -> Option<image::RgbaImage> {
     if !have("xvfb-run") {
         assert!(
             std::env::var("CI").map(|v| v != "true").unwrap_or(true),
             "CI=true and xvfb-run is missing"
         );
         eprintln!("SKIPPED: xvfb-run not installed (make deps)");
-        return;
+        return None;
     }
-    let dir = std::env::temp_dir().join(format!("washout-window-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("washout-window-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let shot = dir.join("s.png");
     let output = Command::new("timeout")
         .args(["180", "xvfb-run", "-a", "-s", "-screen 0 1280x800x24"])
         .arg(env!("CARGO_BIN_EXE_washout"))
-        .args([
-            "fly",
-            "--cueing",
-            "classical,optimal",
-            "--exit-after",
-            "5",
-            "--fresh",
-            "--screenshot",
-        ])
+        .arg("fly")
+        .args(args)
+        .args(["--exit-after", "5", "--fresh", "--screenshot"])
         .arg(&shot)
         .env("XDG_RUNTIME_DIR", &dir)
         .output()
@@ -78,22 +74,27 @@ fn fly_window_screenshot_shows_rig_and_plots() {
     let img = image::open(&shot)
         .unwrap_or_else(|e| panic!("no screenshot: {e}; {stderr}"))
         .to_rgba8();
+    Some(img)
+}
+
+/// The screenshot shows the rig views, the plots and lane-coloured traces.
+fn assert_rig_and_plots(img: &image::RgbaImage) {
     let (w, h) = img.dimensions();
     assert!(w >= 1000 && h >= 600, "screenshot is {w}x{h}");
     // Not blank.
-    let (drawn_all, total_all) = drawn_pixels(&img, 0, 0, w, h);
+    let (drawn_all, total_all) = drawn_pixels(img, 0, 0, w, h);
     assert!(
         drawn_all * 10 > total_all,
         "screenshot looks blank ({drawn_all}/{total_all})"
     );
     // The rig views fill the upper centre (right of the 300 px side panel); the plots the
     // lower part.
-    let (rig, rig_total) = drawn_pixels(&img, 320, 40, w - 10, h / 2);
+    let (rig, rig_total) = drawn_pixels(img, 320, 40, w - 10, h / 2);
     assert!(
         rig * 20 > rig_total,
         "rig region nearly empty ({rig}/{rig_total})"
     );
-    let (plots, plots_total) = drawn_pixels(&img, 320, h * 2 / 3, w - 10, h - 10);
+    let (plots, plots_total) = drawn_pixels(img, 320, h * 2 / 3, w - 10, h - 10);
     assert!(
         plots * 100 > plots_total,
         "plot region nearly empty ({plots}/{plots_total})"
@@ -110,4 +111,34 @@ fn fly_window_screenshot_shows_rig_and_plots() {
         lane_pixels > 200,
         "no algorithm traces in the plots ({lane_pixels} px)"
     );
+}
+
+#[test]
+fn fly_window_screenshot_shows_rig_and_plots() {
+    if let Some(img) = fly_screenshot("aircraft", &["--cueing", "classical,optimal"]) {
+        assert_rig_and_plots(&img);
+    }
+}
+
+#[test]
+fn fly_window_on_a_replayed_recording() {
+    // A recording of the roll-turn scenario, played into the window as a live source.
+    let dir = std::env::temp_dir().join(format!("washout-window-rec-{}", std::process::id()));
+    let made = Command::new(env!("CARGO_BIN_EXE_washout"))
+        .args(["run", "roll-turn", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let source = format!("replay:{}", dir.join("classical.csv").display());
+    if let Some(img) = fly_screenshot(
+        "replay",
+        &["--cueing", "classical,optimal", "--source", &source],
+    ) {
+        assert_rig_and_plots(&img);
+    }
 }

@@ -18,6 +18,7 @@ pub mod scripted_exit;
 pub mod session;
 pub mod settings;
 pub mod side_panel;
+pub mod source_picker;
 pub mod status;
 pub mod top_bar;
 pub mod window;

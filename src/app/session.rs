@@ -1,15 +1,21 @@
-//! The live simulation behind the window: a [`Flight`] of the aircraft flown by the pilot (or
-//! a scenario), one lane per algorithm, stepped at the fixed simulation rate from an accumulator driven by
+//! The live simulation behind the window: a [`Flight`] of the built-in aircraft flown by the
+//! pilot (or a scenario) or of a live simulator (FlightGear, X-Plane, a replayed recording),
+//! one lane per algorithm, stepped at the fixed simulation rate from an accumulator driven by
 //! wall time with a catch-up cap, plot histories, and recording. Wall time comes in as data,
-//! so the session is testable without a window.
+//! so the session is testable without a window; a live source's packets are stamped with the
+//! flight time they are stepped at (the frame's end), so pause and the catch-up cap keep the
+//! live source's timeout in flight time.
 
 use super::history::Series;
 use crate::aircraft::{AircraftModel, Controls, Trim};
 use crate::cueing::AlgorithmSpec;
 use crate::error::Result;
-use crate::pipeline::{AircraftRecord, AircraftSource, Flight, Row, Termination};
+use crate::pipeline::{
+    AircraftRecord, AircraftSource, Flight, MotionSource, Row, SourceEnd, SourceSample, Termination,
+};
 use crate::platform::Rig;
 use crate::scenario::Scenario;
+use crate::sources::{LiveLink, LiveSource, LiveStats, LiveTiming, SourceSpec};
 use std::collections::VecDeque;
 
 /// Plot resolution (Hz) and history length (s).
@@ -116,10 +122,67 @@ pub struct Advance {
 /// A recording, lane by lane: (label, rows in the `run` CSV format).
 pub type Recording = Vec<(String, Vec<Row>)>;
 
+/// Where the window's motion comes from.
+pub enum SessionSource {
+    /// The built-in aircraft, flown by the pilot or a scenario.
+    Aircraft(Box<AircraftSource>),
+    /// A live simulator or a replayed recording.
+    Live(LiveSource),
+}
+
+impl MotionSource for SessionSource {
+    fn next(&mut self, t_s: f64, dt_s: f64) -> std::result::Result<SourceSample, SourceEnd> {
+        match self {
+            SessionSource::Aircraft(a) => a.next(t_s, dt_s),
+            SessionSource::Live(l) => l.next(t_s, dt_s),
+        }
+    }
+
+    fn describe(&self) -> serde_json::Value {
+        match self {
+            SessionSource::Aircraft(a) => a.describe(),
+            SessionSource::Live(l) => l.describe(),
+        }
+    }
+}
+
+/// What the window shows of a live source.
+pub struct LiveView<'a> {
+    /// The source as given (`flightgear:127.0.0.1:5501`, …).
+    pub spec: &'a SourceSpec,
+    /// What the link listens on or plays.
+    pub description: &'a str,
+    /// Counts of what arrived.
+    pub stats: LiveStats,
+    /// Weight of the live motion in the cue (0: faded to rest, 1: live).
+    pub weight: f64,
+    /// Age of the newest accepted sample in flight time (s); `None` before the first.
+    pub age_s: Option<f64>,
+    /// Accepted samples per second over the last second of flight time.
+    pub rate_hz: f64,
+    /// True once a replay has played to its end.
+    pub finished: bool,
+    /// The simulator's flight data of the newest sample, where the protocol carries them.
+    pub flight: Option<crate::sources::FlightData>,
+}
+
+/// A connected live source: the receiving link and a packet-rate meter.
+struct LiveConnection {
+    spec: SourceSpec,
+    link: LiveLink,
+    /// (flight time, accepted count) at the start of the rate window.
+    rate_mark: (f64, u64),
+    rate_hz: f64,
+}
+
 /// The live session: the flight, per-lane views, the accumulator and the recordings.
 pub struct LiveSession {
     model: AircraftModel,
-    flight: Flight<AircraftSource>,
+    /// The built-in aircraft's trim: the flight's when flying it, the one to go back to when
+    /// a live source is connected.
+    trim: Trim,
+    flight: Flight<SessionSource>,
+    live: Option<LiveConnection>,
     lanes: Vec<LiveLane>,
     /// Plot series of the aircraft.
     pub aircraft_history: AircraftHistory,
@@ -156,10 +219,14 @@ fn trimmed_flight(
     airspeed_mps: f64,
     altitude_m: f64,
     dt_s: f64,
-) -> Result<Flight<AircraftSource>> {
+) -> Result<(Flight<SessionSource>, Trim)> {
     let source = AircraftSource::trimmed(model, airspeed_mps, altitude_m, dt_s)
         .map_err(|e| e.blame(model, "--airspeed", "airspeed_mps"))?;
-    Flight::new(source, rig, specs, dt_s)
+    let trim = *source.trim();
+    Ok((
+        Flight::new(SessionSource::Aircraft(Box::new(source)), rig, specs, dt_s)?,
+        trim,
+    ))
 }
 
 impl LiveSession {
@@ -173,9 +240,12 @@ impl LiveSession {
         rate_hz: f64,
     ) -> Result<Self> {
         let specs = &specs[..specs.len().min(MAX_LANES)];
-        let flight = trimmed_flight(&model, rig, specs, airspeed_mps, altitude_m, 1.0 / rate_hz)?;
+        let (flight, trim) =
+            trimmed_flight(&model, rig, specs, airspeed_mps, altitude_m, 1.0 / rate_hz)?;
         Ok(LiveSession {
             model,
+            trim,
+            live: None,
             lanes: specs.iter().map(|_| LiveLane::new(None)).collect(),
             flight,
             aircraft_history: aircraft_history(),
@@ -202,14 +272,98 @@ impl LiveSession {
         self.flight.t_s()
     }
 
-    /// The trim the flight started from.
+    /// The built-in aircraft's trim (the flight's start, or the one to go back to from a live
+    /// source).
     pub fn trim(&self) -> &Trim {
-        self.flight.source().trim()
+        &self.trim
     }
 
-    /// The aircraft's controls and outputs at the last step.
-    pub fn last(&self) -> AircraftRecord {
-        self.flight.source().last()
+    /// The built-in aircraft's controls and outputs at the last step; `None` while a live
+    /// source is connected.
+    pub fn last(&self) -> Option<AircraftRecord> {
+        match self.flight.source() {
+            SessionSource::Aircraft(a) => Some(a.last()),
+            SessionSource::Live(_) => None,
+        }
+    }
+
+    /// The motion the source gave at the last step (what the pilot feels in the aircraft).
+    pub fn last_motion(&self) -> Option<crate::cueing::MotionSample> {
+        self.flight.last_sample().map(|s| s.motion)
+    }
+
+    /// The connected live source, if any.
+    pub fn live(&self) -> Option<LiveView<'_>> {
+        let (SessionSource::Live(source), Some(c)) = (self.flight.source(), &self.live) else {
+            return None;
+        };
+        let stats = source.stats();
+        Some(LiveView {
+            spec: &c.spec,
+            description: &c.link.description,
+            stats,
+            weight: source.weight(),
+            age_s: stats.last_arrival_s.map(|t| (self.t_s() - t).max(0.0)),
+            rate_hz: c.rate_hz,
+            finished: c.link.finished(),
+            flight: source.flight_data(),
+        })
+    }
+
+    /// Take the motion from a live simulator (or a replayed recording) instead of the
+    /// built-in aircraft, with the same lanes; clears the plots. A recording in progress is
+    /// finished and goes on with the new source. On an error (a port in use, a bad file) the
+    /// session flies the built-in aircraft: as before, or at its trim if a live source was
+    /// connected.
+    pub fn connect(&mut self, spec: &SourceSpec, timing: LiveTiming) -> Result<()> {
+        // The old link goes first: a reconnect binds the same port.
+        self.live = None;
+        let link = match LiveLink::open(spec) {
+            Ok(link) => link,
+            Err(e) => {
+                if matches!(self.flight.source(), SessionSource::Live(_)) {
+                    self.reset_to_trim()?;
+                }
+                return Err(e.into());
+            }
+        };
+        let specs: Vec<AlgorithmSpec> = self.lanes().map(|(s, _)| s.clone()).collect();
+        let source = SessionSource::Live(LiveSource::new(spec.to_spec(), timing));
+        let flight = Flight::new(source, self.rig().clone(), &specs, self.dt_s())?;
+        self.replace_flight(flight, specs.len());
+        self.live = Some(LiveConnection {
+            spec: spec.clone(),
+            link,
+            rate_mark: (0.0, 0),
+            rate_hz: 0.0,
+        });
+        Ok(())
+    }
+
+    /// Back to the built-in aircraft at its last trim (a no-op when already flying it).
+    pub fn disconnect(&mut self) -> Result<()> {
+        if self.live.is_some() {
+            self.reset_to_trim()?;
+        }
+        Ok(())
+    }
+
+    /// Put a new flight in place with fresh lane views and plots; a recording in progress is
+    /// finished and restarted on the new flight.
+    fn replace_flight(&mut self, flight: Flight<SessionSource>, lanes: usize) {
+        let recording = self.is_recording();
+        if recording {
+            let done = self.stop_recording();
+            self.finished_recordings.push(done);
+        }
+        self.flight = flight;
+        self.live = None;
+        self.lanes = (0..lanes).map(|_| LiveLane::new(None)).collect();
+        self.aircraft_history = aircraft_history();
+        self.accumulator_s = 0.0;
+        if recording {
+            self.start_recording();
+        }
     }
 
     /// Why the flight stopped (the ground, divergence), if it has.
@@ -219,7 +373,10 @@ impl LiveSession {
 
     /// The playing scenario, if any.
     pub fn scenario(&self) -> Option<&Scenario> {
-        self.flight.source().script().map(|(s, _)| s)
+        match self.flight.source() {
+            SessionSource::Aircraft(a) => a.script().map(|(s, _)| s),
+            SessionSource::Live(_) => None,
+        }
     }
 
     /// Every lane: what it runs and what the window keeps of it.
@@ -287,21 +444,22 @@ impl LiveSession {
         self.flight.switch_lane(index, spec)
     }
 
-    /// Back to the trimmed state of the current trim; clears the plots.
+    /// Back to the built-in aircraft's trimmed state (from a live source too); clears the
+    /// plots.
     pub fn reset_to_trim(&mut self) -> Result<()> {
         let (v, h) = (
-            self.trim().state.velocity_body_mps.norm(),
-            self.trim().state.altitude_m(),
+            self.trim.state.velocity_body_mps.norm(),
+            self.trim.state.altitude_m(),
         );
         self.retrim(v, h)
     }
 
-    /// Restart trimmed at this airspeed and altitude, with the same lanes; clears the plots.
-    /// A recording in progress is finished (see [`LiveSession::take_finished_recordings`])
-    /// and goes on in the new flight.
+    /// Restart the built-in aircraft trimmed at this airspeed and altitude, with the same
+    /// lanes (a live source is disconnected); clears the plots. A recording in progress is
+    /// finished (see [`LiveSession::take_finished_recordings`]) and goes on in the new flight.
     pub fn retrim(&mut self, airspeed_mps: f64, altitude_m: f64) -> Result<()> {
         let specs: Vec<AlgorithmSpec> = self.lanes().map(|(s, _)| s.clone()).collect();
-        let flight = trimmed_flight(
+        let (flight, trim) = trimmed_flight(
             &self.model,
             self.rig().clone(),
             &specs,
@@ -309,25 +467,18 @@ impl LiveSession {
             altitude_m,
             self.dt_s(),
         )?;
-        let recording = self.is_recording();
-        if recording {
-            let done = self.stop_recording();
-            self.finished_recordings.push(done);
-        }
-        self.flight = flight;
-        self.lanes = specs.iter().map(|_| LiveLane::new(None)).collect();
-        self.aircraft_history = aircraft_history();
-        self.accumulator_s = 0.0;
-        if recording {
-            self.start_recording();
-        }
+        self.trim = trim;
+        self.replace_flight(flight, specs.len());
         Ok(())
     }
 
-    /// Re-trim at the current airspeed and altitude.
+    /// Re-trim at the current airspeed and altitude (the trim's while a live source is
+    /// connected).
     pub fn retrim_here(&mut self) -> Result<()> {
-        let o = self.last().outputs;
-        self.retrim(o.airspeed_mps, o.altitude_m)
+        match self.last() {
+            Some(last) => self.retrim(last.outputs.airspeed_mps, last.outputs.altitude_m),
+            None => self.reset_to_trim(),
+        }
     }
 
     /// Play a scenario: re-trim to its start and let it drive the controls; when it is over
@@ -335,13 +486,17 @@ impl LiveSession {
     pub fn play_scenario(&mut self, scenario: Scenario) -> Result<()> {
         self.retrim(scenario.trim.airspeed_mps, scenario.trim.altitude_m)?;
         let t0 = self.t_s();
-        self.flight.source_mut().play(scenario, t0);
+        if let SessionSource::Aircraft(a) = self.flight.source_mut() {
+            a.play(scenario, t0);
+        }
         Ok(())
     }
 
     /// Stop a playing scenario (the pilot flies from here).
     pub fn stop_scenario(&mut self) {
-        self.flight.source_mut().stop_script();
+        if let SessionSource::Aircraft(a) = self.flight.source_mut() {
+            a.stop_script();
+        }
     }
 
     /// Start recording every lane at the record rate.
@@ -417,13 +572,19 @@ impl LiveSession {
         };
         let mut dropped = 0.0;
         let mut steps = 0usize;
-        self.flight.source_mut().pilot = pilot;
+        if let SessionSource::Aircraft(a) = self.flight.source_mut() {
+            a.pilot = pilot;
+        }
         if !self.paused && self.ended().is_none() {
             self.accumulator_s += wall;
             if self.accumulator_s > MAX_CATCH_UP_S {
                 dropped = self.accumulator_s - MAX_CATCH_UP_S;
                 self.accumulator_s = MAX_CATCH_UP_S;
             }
+        }
+        // Drained while paused too: the channel stays short, the newest sample is held.
+        self.receive_live();
+        if !self.paused && self.ended().is_none() {
             // A tolerance of 1e-9 of a step absorbs the rounding of repeated subtraction.
             let dt = self.dt_s();
             while self.accumulator_s >= dt * (1.0 - 1e-9) && self.step() {
@@ -445,6 +606,23 @@ impl LiveSession {
         Advance {
             steps,
             dropped_s: dropped,
+        }
+    }
+
+    /// Hand the packets that arrived since the last frame to the live source, stamped with
+    /// the flight time this frame steps to; update the packet-rate meter.
+    fn receive_live(&mut self) {
+        let frame_end_s = self.flight.t_s() + self.accumulator_s;
+        let (SessionSource::Live(source), Some(c)) = (self.flight.source_mut(), &mut self.live)
+        else {
+            return;
+        };
+        c.link.drain_into_at(source, frame_end_s);
+        let accepted = source.stats().accepted;
+        let (t0, n0) = c.rate_mark;
+        if frame_end_s - t0 >= 1.0 {
+            c.rate_hz = (accepted - n0) as f64 / (frame_end_s - t0);
+            c.rate_mark = (frame_end_s, accepted);
         }
     }
 
@@ -547,7 +725,7 @@ mod tests {
             s.advance(1.0 / 60.0, Controls::default());
         }
         assert_eq!(
-            s.last().controls.throttle,
+            s.last().unwrap().controls.throttle,
             1.0,
             "the scenario's full throttle, not the pilot's idle"
         );
@@ -580,5 +758,75 @@ mod tests {
             "{} rows at 100 Hz over 2 s",
             rec[0].1.len()
         );
+    }
+
+    #[test]
+    fn a_live_source_drives_the_lanes_fades_when_it_stops_and_hands_back() {
+        use crate::sources::link::Protocol;
+        use std::net::UdpSocket;
+        let mut s = session();
+        let addr = UdpSocket::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap();
+        s.connect(
+            &SourceSpec::FlightGear(Protocol::Generic, addr),
+            LiveTiming::default(),
+        )
+        .unwrap();
+        assert!(s.live().is_some() && s.last().is_none());
+        assert_eq!(s.t_s(), 0.0, "a new flight");
+        // A port in use: an error, and the session flies the built-in aircraft.
+        let busy = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let busy_addr = busy.local_addr().unwrap();
+        let again = s.connect(
+            &SourceSpec::FlightGear(Protocol::Generic, busy_addr),
+            LiveTiming::default(),
+        );
+        assert!(again.is_err() && s.live().is_none() && s.last().is_some());
+        s.connect(
+            &SourceSpec::FlightGear(Protocol::Generic, addr),
+            LiveTiming::default(),
+        )
+        .unwrap();
+
+        // 2 s at 60 Hz of a 0.3 g surge (f_x = 9.65 ft/s²), one packet a frame.
+        let tx = UdpSocket::bind("127.0.0.1:0").unwrap();
+        for i in 0..120 {
+            let line = format!("{},9.65,0,-32.174,0,0.05,0\n", i as f64 / 60.0);
+            tx.send_to(line.as_bytes(), addr).unwrap();
+            std::thread::sleep(std::time::Duration::from_millis(3));
+            s.advance(1.0 / 60.0, Controls::default());
+        }
+        let live = s.live().unwrap();
+        assert!(live.stats.accepted >= 100, "{:?}", live.stats);
+        assert_eq!(live.weight, 1.0);
+        assert!(live.rate_hz > 40.0, "{} packets/s", live.rate_hz);
+        let m = s.last_motion().unwrap();
+        assert!(
+            (m.specific_force_mps2.x - 9.65 * 0.3048).abs() < 1e-9,
+            "{m:?}"
+        );
+        for (_, lane) in s.lanes() {
+            let felt_x = lane.history.sim_f[0].points();
+            assert!(
+                felt_x.iter().any(|p| p.y > 0.5),
+                "the surge onset is felt in every lane"
+            );
+        }
+        // Packets stop: after 1 s the cue is back at 1 g level flight.
+        for _ in 0..60 {
+            s.advance(1.0 / 60.0, Controls::default());
+        }
+        let live = s.live().unwrap();
+        assert_eq!(live.weight, 0.0);
+        assert!(live.age_s.unwrap() > 0.9);
+        assert_eq!(
+            s.last_motion().unwrap(),
+            crate::cueing::MotionSample::AT_REST
+        );
+        s.disconnect().unwrap();
+        assert!(s.live().is_none() && s.last().is_some());
+        assert_eq!(s.trim().controls, session().trim().controls);
     }
 }

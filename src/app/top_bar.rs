@@ -62,7 +62,9 @@ impl TopBar {
             if let Some(sc) = s.scenario() {
                 ui.label(format!("playing scenario {}", sc.name));
             }
-            if let Some(w) = mapper.warning() {
+            if let Some(live) = s.live() {
+                ui.label(format!("source: {}", live.spec.to_spec()));
+            } else if let Some(w) = mapper.warning() {
                 ui.colored_label(palette::ALARM, format!("WARNING: {w}"));
             } else if let Some(name) = joystick.active_name() {
                 ui.label(format!("joystick: {name}"));

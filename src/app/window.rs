@@ -81,6 +81,7 @@ impl WashoutApp {
         }
         let mut mapper = InputMapper::new(options.controls, session.trim().controls);
         let joystick = Joystick::new(&mut mapper);
+        let side_panel = SidePanel::new(&session);
         WashoutApp {
             session,
             mapper,
@@ -89,7 +90,7 @@ impl WashoutApp {
             stats: FrameStats::new(),
             exit: ScriptedExit::new(options.exit_after_s, options.screenshot),
             top_bar: TopBar,
-            side_panel: SidePanel::default(),
+            side_panel,
             plots: Plots::new(stored.plot_page),
             rig_views: RigViews::new(stored.camera),
             persist: !options.fresh,
@@ -139,9 +140,14 @@ impl eframe::App for WashoutApp {
             .default_size(300.0)
             .resizable(true)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    self.side_panel.ui(ui, &mut self.session, &mut self.status)
-                });
+                let changed = egui::ScrollArea::vertical()
+                    .show(ui, |ui| {
+                        self.side_panel.ui(ui, &mut self.session, &mut self.status)
+                    })
+                    .inner;
+                if changed {
+                    self.mapper.set_trim(self.session.trim().controls);
+                }
             });
         let plot_height = (ui.available_height() * 0.42).max(140.0);
         egui::Panel::bottom("plots")

@@ -12,6 +12,7 @@ use washout::error::{Error, InputError, Result};
 use washout::pipeline::Rates;
 use washout::platform::Rig;
 use washout::scenario::Scenario;
+use washout::sources::{LiveTiming, SourceSpec};
 
 fn in_range(s: &str, lo: f64, hi: f64, what: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
@@ -64,8 +65,13 @@ pub struct FlyArgs {
     #[arg(long)]
     fresh: bool,
     /// Start by playing this scenario (built-in name or file) instead of the pilot's controls.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "source")]
     scenario: Option<String>,
+    /// Take the motion from a live simulator or a replayed recording instead of the built-in
+    /// aircraft, as `washout live --source`: `flightgear[:ADDR]`, `flightgear-generic[:ADDR]`,
+    /// `xplane[:HOST:PORT]` or `replay:FILE.csv`. The window's Source selector does the same.
+    #[arg(long)]
+    source: Option<String>,
 }
 
 #[derive(Parser)]
@@ -108,6 +114,10 @@ pub fn fly(args: FlyArgs) -> Result<ExitCode> {
     )?;
     if let Some(name) = &args.scenario {
         session.play_scenario(Scenario::load(name)?)?;
+    }
+    if let Some(text) = &args.source {
+        let spec = SourceSpec::parse(text, None)?;
+        session.connect(&spec, LiveTiming::default())?;
     }
     washout::app::window::run(washout::app::window::FlyOptions {
         session,

@@ -6,7 +6,7 @@
 //! φ̇, θ̇, ψ̇ (56, 60, 64), turned into body rates with φ, θ (36, 40) of the same packet:
 //! `p = φ̇ − ψ̇ sinθ`, `q = θ̇ cosφ + ψ̇ sinφ cosθ`, `r = −θ̇ sinφ + ψ̇ cosφ cosθ`.
 
-use super::{DecodeError, LiveSample, plausible};
+use super::{DecodeError, FlightData, LiveSample, plausible};
 use crate::cueing::MotionSample;
 use crate::frames::body_rates_from_euler_rates;
 use nalgebra::Vector3;
@@ -21,8 +21,14 @@ pub const NATIVE_FDM_V25_LEN: usize = 552;
 /// Byte offsets of the fields washout reads (the same in v24 and v25).
 mod offset {
     pub const VERSION: usize = 0;
+    pub const ALTITUDE: usize = 24;
     pub const PHI: usize = 36;
     pub const THETA: usize = 40;
+    pub const PSI: usize = 44;
+    pub const ALPHA: usize = 48;
+    pub const BETA: usize = 52;
+    pub const VCAS: usize = 68;
+    pub const CLIMB_RATE: usize = 72;
     pub const PHIDOT: usize = 56;
     pub const THETADOT: usize = 60;
     pub const PSIDOT: usize = 64;
@@ -38,6 +44,13 @@ fn be_u32(b: &[u8], at: usize) -> Option<u32> {
 fn be_f32(b: &[u8], at: usize) -> Option<f64> {
     be_u32(b, at).map(|u| f64::from(f32::from_bits(u)))
 }
+
+fn be_f64(b: &[u8], at: usize) -> Option<f64> {
+    Some(f64::from_be_bytes(b.get(at..at + 8)?.try_into().ok()?))
+}
+
+/// Knots to metres per second.
+pub const MPS_PER_KT: f64 = 0.514444;
 
 /// Decode a native FDM packet (v24: 408 bytes, v25: 552 bytes; anything else is malformed).
 /// The packet has no fine clock (`cur_time` is whole seconds), so `sim_time_s` is `None`.
@@ -55,12 +68,25 @@ pub fn decode_native_fdm(packet: &[u8]) -> Result<LiveSample, DecodeError> {
         f(offset::A_Y_PILOT)?,
         f(offset::A_Z_PILOT)?,
     ) * M_PER_FT;
+    let flight = FlightData {
+        altitude_m: be_f64(packet, offset::ALTITUDE).ok_or(DecodeError::Malformed)?,
+        airspeed_mps: f(offset::VCAS)? * MPS_PER_KT,
+        climb_mps: f(offset::CLIMB_RATE)? * M_PER_FT,
+        euler_rad: [phi, theta, f(offset::PSI)?],
+        alpha_beta_rad: [f(offset::ALPHA)?, f(offset::BETA)?],
+    };
+    let flight_ok = [flight.altitude_m, flight.airspeed_mps, flight.climb_mps]
+        .iter()
+        .chain(&flight.euler_rad)
+        .chain(&flight.alpha_beta_rad)
+        .all(|v| v.is_finite());
     plausible(LiveSample {
         sim_time_s: None,
         motion: MotionSample {
             specific_force_mps2,
             rates_radps: body_rates_from_euler_rates(phi, theta, euler_rates),
         },
+        flight: flight_ok.then_some(flight),
     })
 }
 
@@ -102,6 +128,7 @@ pub fn decode_generic_line(datagram: &[u8]) -> Result<LiveSample, DecodeError> {
             specific_force_mps2: Vector3::new(v[1], v[2], v[3]) * M_PER_FT,
             rates_radps: Vector3::new(v[4], v[5], v[6]),
         },
+        flight: None,
     })
 }
 
@@ -125,6 +152,10 @@ mod tests {
         put(&mut b, 36, angles[0].to_be_bytes());
         put(&mut b, 40, angles[1].to_be_bytes());
         put(&mut b, 44, 1.0f32.to_be_bytes()); // psi
+        put(&mut b, 48, 0.05f32.to_be_bytes()); // alpha
+        put(&mut b, 52, (-0.01f32).to_be_bytes()); // beta
+        put(&mut b, 68, 97.2f32.to_be_bytes()); // vcas, kt
+        put(&mut b, 72, 5.0f32.to_be_bytes()); // climb_rate, ft/s
         for (k, at) in [56, 60, 64].into_iter().enumerate() {
             put(&mut b, at, euler[k].to_be_bytes());
         }
@@ -170,6 +201,14 @@ mod tests {
         let f = s.motion.specific_force_mps2;
         assert!((f.x - 0.3048).abs() < 1e-6 && (f.y + 0.6096).abs() < 1e-6);
         assert!((f.z + 9.144).abs() < 1e-5);
+        let d = s.flight.expect("the native FDM carries flight data");
+        assert_eq!(d.altitude_m, 1500.0);
+        assert!((d.airspeed_mps - 97.2 * 0.514444).abs() < 1e-4, "{d:?}");
+        assert!((d.climb_mps - 5.0 * 0.3048).abs() < 1e-6);
+        assert!((d.euler_rad[0] - phi).abs() < 1e-7 && (d.euler_rad[1] - theta).abs() < 1e-7);
+        assert!((d.euler_rad[2] - 1.0).abs() < 1e-7);
+        assert!((d.alpha_beta_rad[0] - 0.05).abs() < 1e-7);
+        assert!((d.alpha_beta_rad[1] + 0.01).abs() < 1e-7);
     }
 
     #[test]

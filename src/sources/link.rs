@@ -174,6 +174,14 @@ impl LiveLink {
         newest
     }
 
+    /// Hand every sample received so far to `source`, all stamped as arriving at flight time
+    /// `arrival_s` (the window steps a frame at a time and stamps with the frame's end).
+    pub fn drain_into_at(&self, source: &mut LiveSource, arrival_s: f64) {
+        while let Ok((_, packet)) = self.rx.try_recv() {
+            source.push(arrival_s, packet);
+        }
+    }
+
     /// Whether the receiving thread has ended (a replay played to its end).
     pub fn finished(&self) -> bool {
         self.thread.as_ref().is_none_or(JoinHandle::is_finished)
@@ -270,6 +278,7 @@ fn replay(samples: Vec<(f64, MotionSample)>, tx: mpsc::Sender<Packet>, stop: Arc
         let sample = LiveSample {
             sim_time_s: Some(t),
             motion,
+            flight: None,
         };
         if tx.send((Instant::now(), Ok(sample))).is_err() {
             return;

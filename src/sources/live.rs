@@ -123,6 +123,11 @@ impl LiveSource {
             .is_some_and(|(arrival, _)| t_s - arrival <= self.timing.timeout_s)
     }
 
+    /// The flight data of the newest accepted sample, where the protocol carries them.
+    pub fn flight_data(&self) -> Option<crate::sources::FlightData> {
+        self.held.and_then(|(_, s)| s.flight)
+    }
+
     /// Weight of the live motion in the cue (0: at rest, 1: live).
     pub fn weight(&self) -> f64 {
         self.weight
@@ -173,6 +178,7 @@ mod tests {
                 specific_force_mps2: Vector3::new(fx, 0.0, -9.8),
                 rates_radps: Vector3::new(0.0, 0.1, 0.0),
             },
+            flight: None,
         })
     }
 

@@ -24,6 +24,24 @@ pub struct LiveSample {
     pub sim_time_s: Option<f64>,
     /// Specific force and body rates at the pilot's head, body axes, SI.
     pub motion: MotionSample,
+    /// The aircraft's flight data, where the packet carries them (for the instruments only;
+    /// never used by the cueing).
+    pub flight: Option<FlightData>,
+}
+
+/// Flight data a simulator packet may carry, SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlightData {
+    /// Altitude above sea level (m).
+    pub altitude_m: f64,
+    /// Calibrated airspeed (m/s).
+    pub airspeed_mps: f64,
+    /// Climb rate (m/s, up positive).
+    pub climb_mps: f64,
+    /// Roll φ, pitch θ, heading ψ (rad).
+    pub euler_rad: [f64; 3],
+    /// Angle of attack α and sideslip β (rad).
+    pub alpha_beta_rad: [f64; 2],
 }
 
 /// Why a packet was dropped.

@@ -93,6 +93,7 @@ impl RrefValues {
                 specific_force_mps2: Vector3::new(-v[0] * g, v[1] * g, -v[2] * g),
                 rates_radps: Vector3::new(v[3], v[4], v[5]),
             },
+            flight: None,
         }))
     }
 }

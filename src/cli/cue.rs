@@ -7,9 +7,10 @@ use std::process::ExitCode;
 use washout::cueing::parse_list;
 use washout::error::{InputError, Result};
 use washout::outdir::OutDir;
-use washout::pipeline::{RecordedSource, fly};
+use washout::pipeline::{RecordedSource, fly_into};
 use washout::platform::Rig;
-use washout::scenario::recorder::{self, RunInfo};
+use washout::scenario::lane_csv::LaneCsvFiles;
+use washout::scenario::recorder::RunInfo;
 use washout::scenario::replay;
 
 /// Arguments of `cue`.
@@ -40,8 +41,10 @@ pub fn cue(args: CueArgs) -> Result<ExitCode> {
     let rig = Rig::load(&args.platform.platform)?;
     let specs = parse_list(&args.cueing.cueing)?;
     let mut out = OutDir::prepare(&args.out.out, "--out")?;
-    let result = fly(source, &rig, &specs, rates)?;
-    recorder::stage_lanes(&mut out, &result)?;
+    // Streamed to the CSVs: memory does not grow with the recording's length.
+    let mut csv = LaneCsvFiles::stage(&mut out, &specs)?;
+    let result = fly_into(source, &rig, &specs, rates, &mut csv)?;
+    csv.finish()?;
     let info = RunInfo {
         mode: "cue",
         rates,

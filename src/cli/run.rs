@@ -8,9 +8,10 @@ use washout::aircraft::AircraftModel;
 use washout::cueing::parse_list;
 use washout::error::Result;
 use washout::outdir::OutDir;
-use washout::pipeline::{AircraftSource, fly};
+use washout::pipeline::{AircraftSource, fly, fly_into};
 use washout::platform::Rig;
 use washout::scenario::Scenario;
+use washout::scenario::lane_csv::LaneCsvFiles;
 use washout::scenario::recorder::{self, RunInfo};
 
 /// Arguments of `run`.
@@ -41,13 +42,19 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     super::frames::check(&args.render)?;
     let mut out = OutDir::prepare(&args.out.out, "--out")?;
     let source = AircraftSource::scripted(&model, &scenario, rates.dt_s())?;
-    let result = fly(source, &rig, &specs, rates)?;
-    recorder::stage_lanes(&mut out, &result)?;
-    // A rendering failure (no adapter) keeps the CSVs and run.json, then reports it.
-    let rendered = if args.render.render {
-        super::frames::render(&mut out, &result, &rig, &args.render)
+    let (result, rendered) = if args.render.render {
+        // The frames need the rows: kept in memory.
+        let result = fly(source, &rig, &specs, rates)?;
+        recorder::stage_lanes(&mut out, &result)?;
+        // A rendering failure (no adapter) keeps the CSVs and run.json, then reports it.
+        let rendered = super::frames::render(&mut out, &result, &rig, &args.render);
+        (result, rendered)
     } else {
-        Ok(())
+        // Streamed to the CSVs: memory does not grow with the flight.
+        let mut csv = LaneCsvFiles::stage(&mut out, &specs)?;
+        let result = fly_into(source, &rig, &specs, rates, &mut csv)?;
+        csv.finish()?;
+        (result, Ok(()))
     };
     let info = RunInfo {
         mode: "run",

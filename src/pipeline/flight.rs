@@ -3,6 +3,7 @@
 
 use super::lane::Lane;
 use super::rates::Rates;
+use super::sink::{Counted, KeepRows, RowSink};
 use super::source::{MotionSource, SourceEnd, SourceSample};
 use super::{Row, Termination};
 use crate::cueing::AlgorithmSpec;
@@ -162,38 +163,64 @@ impl<S: MotionSource> Flight<S> {
     }
 
     /// Fly to the end, keeping every `decimation`-th step's rows (the first included).
-    pub fn run_to_end(mut self, decimation: usize) -> RunResult {
+    pub fn run_to_end(self, decimation: usize) -> RunResult {
+        let mut keep = KeepRows::new(self.lanes.len());
+        // KeepRows never fails.
+        let mut result = match self.run_into(decimation, &mut keep) {
+            Ok(result) => result,
+            Err(_) => unreachable!("keeping rows in memory cannot fail"),
+        };
+        for (lane, rows) in result.lanes.iter_mut().zip(keep.lanes) {
+            lane.rows = rows;
+        }
+        result
+    }
+
+    /// Fly to the end, handing every `decimation`-th step's rows (the first included) to
+    /// `sink` as they are produced; the result's lanes count the rows but hold none. A sink's
+    /// error (a full disk) ends the flight with that error.
+    pub fn run_into(mut self, decimation: usize, sink: &mut dyn RowSink) -> Result<RunResult> {
         let every = decimation.max(1) as u64;
-        let mut logs: Vec<Vec<Row>> = vec![Vec::new(); self.lanes.len()];
+        let mut counted = Counted::new(sink, self.lanes.len());
         let termination = loop {
             let keep = self.step_index.is_multiple_of(every);
             match self.step() {
                 Ok(step) if keep => {
-                    for (log, row) in logs.iter_mut().zip(step.rows) {
-                        log.push(*row);
+                    for (lane, row) in step.rows.iter().enumerate() {
+                        counted.push(lane, row)?;
                     }
                 }
                 Ok(_) => {}
                 Err(end) => break end,
             }
         };
-        self.result(logs, termination)
+        let counts = counted.counts;
+        let mut result = self.result(Vec::new(), termination);
+        for (lane, count) in result.lanes.iter_mut().zip(counts) {
+            lane.logged_rows = count;
+        }
+        Ok(result)
     }
 
-    /// The flight's result: `logs` (one list of rows per lane, in lane order) with each
-    /// lane's parameters and limiter count, how it ended, and the source's description.
+    /// The flight's result: `logs` (one list of rows per lane, in lane order; missing lists
+    /// are empty) with each lane's parameters and limiter count, how it ended, and the
+    /// source's description.
     pub fn result(&self, logs: Vec<Vec<Row>>, termination: Termination) -> RunResult {
+        let mut logs = logs.into_iter();
         RunResult {
             source: self.source.describe(),
             lanes: self
                 .lanes
                 .iter()
-                .zip(logs)
-                .map(|(lane, rows)| LaneLog {
-                    spec: lane.spec().clone(),
-                    parameters: lane.parameters(),
-                    limited_steps: lane.limited_steps(),
-                    rows,
+                .map(|lane| {
+                    let rows = logs.next().unwrap_or_default();
+                    LaneLog {
+                        spec: lane.spec().clone(),
+                        parameters: lane.parameters(),
+                        limited_steps: lane.limited_steps(),
+                        logged_rows: rows.len() as u64,
+                        rows,
+                    }
                 })
                 .collect(),
             termination,
@@ -210,7 +237,9 @@ pub struct LaneLog {
     pub parameters: serde_json::Value,
     /// Steps at which the workspace limiter acted.
     pub limited_steps: u64,
-    /// Rows at the log rate.
+    /// Rows logged at the log rate (in `rows`, or streamed to a sink).
+    pub logged_rows: u64,
+    /// The logged rows, where they were kept in memory (empty when streamed).
     pub rows: Vec<Row>,
 }
 
@@ -225,7 +254,19 @@ pub struct RunResult {
     pub source: serde_json::Value,
 }
 
-/// Fly `source` through `specs` on `rig` at `rates` to the end.
+/// Fly `source` through `specs` on `rig` at `rates` to the end, streaming the logged rows
+/// to `sink`.
+pub fn fly_into<S: MotionSource>(
+    source: S,
+    rig: &Rig,
+    specs: &[AlgorithmSpec],
+    rates: Rates,
+    sink: &mut dyn RowSink,
+) -> Result<RunResult> {
+    Flight::new(source, rig.clone(), specs, rates.dt_s())?.run_into(rates.decimation(), sink)
+}
+
+/// Fly `source` through `specs` on `rig` at `rates` to the end, keeping the logged rows.
 pub fn fly<S: MotionSource>(
     source: S,
     rig: &Rig,

@@ -13,16 +13,18 @@ mod flight;
 mod lane;
 mod rates;
 mod recorded;
+mod sink;
 mod source;
 
 pub use aircraft_source::{
     AircraftSource, DIVERGED_AIRSPEED_MPS, DIVERGED_RATE_RADPS, DIVERGED_SPECIFIC_FORCE_MPS2,
     PREFLIGHT_DISTURBANCE_RADPS, PREFLIGHT_S, StartError,
 };
-pub use flight::{Flight, LaneLog, RunResult, Step, fly};
+pub use flight::{Flight, LaneLog, RunResult, Step, fly, fly_into};
 pub use lane::Lane;
 pub use rates::Rates;
 pub use recorded::RecordedSource;
+pub use sink::{Counted, KeepRows, RowSink};
 pub use source::{MotionSource, SourceEnd, SourceSample};
 
 use crate::aircraft::{AircraftOutputs, Controls};

@@ -66,10 +66,20 @@ fn push_f64(line: &mut String, v: f64) {
     line.push(',');
 }
 
+/// A flight time as written: rounded to the nanosecond, so `k·dt` prints as the log step's
+/// instant (`31.31`, not `31.310000000000002`). Exact for every rate up to 100 kHz whose
+/// step has at most 9 decimals; for other rates within 0.5 ns of the computed time.
+pub fn clean_time_s(t_s: f64) -> f64 {
+    if !t_s.is_finite() || t_s.abs() >= 1e9 {
+        return t_s;
+    }
+    format!("{t_s:.9}").parse().unwrap_or(t_s)
+}
+
 /// One CSV line (without the newline).
 pub fn format_row(row: &Row, line: &mut String) {
     line.clear();
-    push_f64(line, row.t_s);
+    push_f64(line, clean_time_s(row.t_s));
     match &row.aircraft {
         Some(a) => {
             let (c, o) = (&a.controls, &a.outputs);
@@ -148,8 +158,7 @@ pub struct RunInfo<'a> {
 /// `run.json` of a finished flight whose files are `files`.
 pub fn run_json(info: &RunInfo, result: &RunResult, files: &[String]) -> serde_json::Value {
     let rig = info.rig;
-    let mut termination =
-        json!({"status": result.termination.status(), "t_s": result.termination.t_s()});
+    let mut termination = json!({"status": result.termination.status(), "t_s": clean_time_s(result.termination.t_s())});
     if !result.termination.is_complete() {
         termination["message"] = json!(result.termination.to_string());
     }
@@ -168,7 +177,7 @@ pub fn run_json(info: &RunInfo, result: &RunResult, files: &[String]) -> serde_j
             "label": l.spec.label,
             "algorithm": l.spec.algorithm,
             "csv": lane_file(&l.spec.label),
-            "rows": l.rows.len(),
+            "rows": l.logged_rows,
             "parameters": l.parameters,
             "limited_steps": l.limited_steps,
         })).collect::<Vec<_>>(),

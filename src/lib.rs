@@ -25,6 +25,7 @@ pub mod pipeline;
 pub mod platform;
 #[cfg(feature = "gui")]
 pub mod render;
+pub mod rig;
 pub mod scenario;
 pub mod sources;
 pub mod table;

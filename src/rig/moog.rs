@@ -1,0 +1,358 @@
+//! MOOG 6DOF2000E motion base in DOF mode (reference sheet §5): UDP, big-endian.
+//!
+//! Command, 32 bytes: `u32 MCW`, 6 × `f32` roll, pitch, heave, surge, yaw, lateral
+//! (rad, m), `u32` spare. Status, 40 bytes: `u32` latched faults (0x8000 = E-stop),
+//! `u32` discrete I/O, `u32` machine state (low nibble: POWER_UP 0, IDLE 1, STANDBY 2,
+//! ENGAGED 3, PARKING 7, FAULT 8–10), 6 × `f32` feedback, `u32` spare.
+//!
+//! [`MoogClient`] is the host's side of the state machine, pure (status in, command out):
+//! DOF_MODE until a status arrives; ENGAGE (all DOFs 0) only from IDLE; NEW_POSITION with
+//! the safety layer's pose while ENGAGED; PARK when asked to park (the safety layer has
+//! brought the pose to neutral first); DISABLE only from IDLE after a park (park before
+//! disable); a reported fault is latched and shown, and nothing but PARK is sent after it.
+//!
+//! Pose mapping (DOF signs [R], unconfirmed): roll = φ, pitch = θ, yaw = ψ, surge = x,
+//! lateral = y, heave = −z (washout's z is down, heave up).
+
+use crate::frames::Pose;
+
+/// Command word: disable the base.
+pub const MCW_DISABLE: u32 = 220;
+/// Command word: park (settle on the end stops).
+pub const MCW_PARK: u32 = 210;
+/// Command word: engage (rise to neutral).
+pub const MCW_ENGAGE: u32 = 180;
+/// Command word: select DOF mode.
+pub const MCW_DOF_MODE: u32 = 170;
+/// Command word: reset latched faults.
+pub const MCW_RESET: u32 = 160;
+/// Command word: a new position (the DOFs of this command).
+pub const MCW_NEW_POSITION: u32 = 130;
+/// Latched fault bit of the E-stop.
+pub const FAULT_ESTOP: u32 = 0x8000;
+
+/// Length of a command (bytes).
+pub const COMMAND_LEN: usize = 32;
+/// Length of a status reply (bytes).
+pub const STATUS_LEN: usize = 40;
+
+/// Machine state (low nibble of the status word).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MachineState {
+    /// 0.
+    PowerUp,
+    /// 1: settled, may be engaged.
+    Idle,
+    /// 2.
+    Standby,
+    /// 3: following commands.
+    Engaged,
+    /// 7: settling.
+    Parking,
+    /// 8 … 10.
+    Fault(u8),
+    /// Any other value.
+    Other(u8),
+}
+
+impl MachineState {
+    /// From the status word's low nibble.
+    pub fn from_word(word: u32) -> Self {
+        match (word & 0xF) as u8 {
+            0 => Self::PowerUp,
+            1 => Self::Idle,
+            2 => Self::Standby,
+            3 => Self::Engaged,
+            7 => Self::Parking,
+            n @ 8..=10 => Self::Fault(n),
+            n => Self::Other(n),
+        }
+    }
+
+    /// The status word's low nibble.
+    pub fn word(self) -> u32 {
+        u32::from(match self {
+            Self::PowerUp => 0,
+            Self::Idle => 1,
+            Self::Standby => 2,
+            Self::Engaged => 3,
+            Self::Parking => 7,
+            Self::Fault(n) | Self::Other(n) => n,
+        })
+    }
+}
+
+/// One command: the MCW and the six DOFs in packet order (roll, pitch, heave, surge, yaw,
+/// lateral; rad, m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// Motion command word.
+    pub mcw: u32,
+    /// roll, pitch, heave, surge, yaw, lateral (rad, m).
+    pub dofs: [f32; 6],
+}
+
+impl Command {
+    /// This command word with all DOFs 0.
+    pub fn bare(mcw: u32) -> Self {
+        Command {
+            mcw,
+            dofs: [0.0; 6],
+        }
+    }
+
+    /// NEW_POSITION at `pose` (see the module's pose mapping).
+    pub fn position(pose: &Pose) -> Self {
+        Command {
+            mcw: MCW_NEW_POSITION,
+            dofs: dofs_of_pose(pose),
+        }
+    }
+
+    /// The 32-byte big-endian packet.
+    pub fn encode(&self) -> [u8; COMMAND_LEN] {
+        let mut out = [0u8; COMMAND_LEN];
+        out[..4].copy_from_slice(&self.mcw.to_be_bytes());
+        for (i, v) in self.dofs.iter().enumerate() {
+            out[4 + 4 * i..8 + 4 * i].copy_from_slice(&v.to_be_bytes());
+        }
+        out
+    }
+
+    /// A 32-byte packet back to a command (`None`: wrong length).
+    pub fn decode(bytes: &[u8]) -> Option<Self> {
+        if bytes.len() != COMMAND_LEN {
+            return None;
+        }
+        let word =
+            |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+        Some(Command {
+            mcw: word(0),
+            dofs: std::array::from_fn(|i| f32::from_bits(word(4 + 4 * i))),
+        })
+    }
+}
+
+/// DOFs (roll, pitch, heave, surge, yaw, lateral) of a pose; non-finite components become 0.
+pub fn dofs_of_pose(pose: &Pose) -> [f32; 6] {
+    let v = [
+        pose.roll_rad,
+        pose.pitch_rad,
+        -pose.z_m,
+        pose.x_m,
+        pose.yaw_rad,
+        pose.y_m,
+    ];
+    v.map(|x| if x.is_finite() { x as f32 } else { 0.0 })
+}
+
+/// The pose of DOFs (the inverse of [`dofs_of_pose`]).
+pub fn pose_of_dofs(d: &[f32; 6]) -> Pose {
+    Pose::from_array([
+        f64::from(d[3]),
+        f64::from(d[5]),
+        -f64::from(d[2]),
+        f64::from(d[0]),
+        f64::from(d[1]),
+        f64::from(d[4]),
+    ])
+}
+
+/// One status reply.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Status {
+    /// Latched fault bits (0x8000: E-stop).
+    pub faults: u32,
+    /// Discrete I/O word.
+    pub io: u32,
+    /// Machine state word (low nibble is the state).
+    pub state_word: u32,
+    /// Feedback DOFs (roll, pitch, heave, surge, yaw, lateral).
+    pub feedback: [f32; 6],
+}
+
+impl Status {
+    /// The machine state.
+    pub fn state(&self) -> MachineState {
+        MachineState::from_word(self.state_word)
+    }
+
+    /// The 40-byte big-endian packet.
+    pub fn encode(&self) -> [u8; STATUS_LEN] {
+        let mut out = [0u8; STATUS_LEN];
+        out[..4].copy_from_slice(&self.faults.to_be_bytes());
+        out[4..8].copy_from_slice(&self.io.to_be_bytes());
+        out[8..12].copy_from_slice(&self.state_word.to_be_bytes());
+        for (i, v) in self.feedback.iter().enumerate() {
+            out[12 + 4 * i..16 + 4 * i].copy_from_slice(&v.to_be_bytes());
+        }
+        out
+    }
+
+    /// A 40-byte packet back to a status (`None`: wrong length).
+    pub fn decode(bytes: &[u8]) -> Option<Self> {
+        if bytes.len() != STATUS_LEN {
+            return None;
+        }
+        let word =
+            |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+        Some(Status {
+            faults: word(0),
+            io: word(4),
+            state_word: word(8),
+            feedback: std::array::from_fn(|i| f32::from_bits(word(12 + 4 * i))),
+        })
+    }
+}
+
+/// What the host wants of the base.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Want {
+    /// Stay settled (connected, not engaged).
+    Hold,
+    /// Engage and follow.
+    Engage,
+    /// Park (and then disable, when `disable` is set).
+    Park {
+        /// Send DISABLE once the base is IDLE again.
+        disable: bool,
+    },
+}
+
+/// The host's side of the MOOG state machine (pure).
+#[derive(Debug, Clone, Default)]
+pub struct MoogClient {
+    status: Option<Status>,
+    fault: Option<u32>,
+    parked_once: bool,
+}
+
+impl MoogClient {
+    /// A client that has heard nothing yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A status reply arrived. Returns the latched fault bits when this reply shows a new
+    /// fault.
+    pub fn on_status(&mut self, status: Status) -> Option<u32> {
+        self.status = Some(status);
+        let faulted = status.faults != 0 || matches!(status.state(), MachineState::Fault(_));
+        if faulted && self.fault.is_none() {
+            self.fault = Some(status.faults);
+            return self.fault;
+        }
+        None
+    }
+
+    /// The last reported machine state.
+    pub fn machine_state(&self) -> Option<MachineState> {
+        self.status.map(|s| s.state())
+    }
+
+    /// The latched fault bits, once a fault was reported.
+    pub fn fault(&self) -> Option<u32> {
+        self.fault
+    }
+
+    /// True when the base reports ENGAGED.
+    pub fn engaged(&self) -> bool {
+        self.machine_state() == Some(MachineState::Engaged)
+    }
+
+    /// True when the base is IDLE after a park (or was never engaged).
+    pub fn idle(&self) -> bool {
+        self.machine_state() == Some(MachineState::Idle)
+    }
+
+    /// The next command for what the host wants, `pose` being the safety layer's pose.
+    pub fn command(&mut self, want: Want, pose: &Pose) -> Command {
+        let Some(state) = self.machine_state() else {
+            return Command::bare(MCW_DOF_MODE);
+        };
+        if self.fault.is_some() {
+            return Command::bare(MCW_PARK);
+        }
+        match (want, state) {
+            (Want::Engage, MachineState::Idle) => Command::bare(MCW_ENGAGE),
+            (Want::Engage, MachineState::Engaged) => Command::position(pose),
+            (Want::Park { .. }, MachineState::Engaged | MachineState::Parking) => {
+                self.parked_once = true;
+                Command::bare(MCW_PARK)
+            }
+            (Want::Park { disable: true }, MachineState::Idle) => Command::bare(MCW_DISABLE),
+            (Want::Hold, MachineState::Engaged) => Command::position(pose),
+            _ => Command::bare(MCW_DOF_MODE),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn status(state: u32, faults: u32) -> Status {
+        Status {
+            faults,
+            io: 0,
+            state_word: state,
+            feedback: [0.0; 6],
+        }
+    }
+
+    #[test]
+    fn packets_round_trip_big_endian() {
+        let c = Command {
+            mcw: MCW_NEW_POSITION,
+            dofs: [0.1, -0.2, 0.05, 0.3, -0.01, 0.02],
+        };
+        let b = c.encode();
+        assert_eq!(&b[..4], &[0, 0, 0, 130]);
+        assert_eq!(Command::decode(&b), Some(c));
+        assert_eq!(Command::decode(&b[..31]), None);
+        let s = Status {
+            faults: FAULT_ESTOP,
+            io: 7,
+            state_word: 0x18,
+            feedback: [1.0; 6],
+        };
+        let b = s.encode();
+        assert_eq!(&b[..4], &[0, 0, 0x80, 0]);
+        assert_eq!(Status::decode(&b), Some(s));
+        assert_eq!(s.state(), MachineState::Fault(8));
+        let p = Pose::from_array([0.1, -0.05, 0.02, 0.03, -0.04, 0.05]);
+        let back = pose_of_dofs(&dofs_of_pose(&p)).to_array();
+        for (a, b) in back.iter().zip(p.to_array()) {
+            assert!((a - b).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn engages_only_from_idle_parks_before_disable_and_latches_faults() {
+        let mut m = MoogClient::new();
+        let pose = Pose::NEUTRAL;
+        assert_eq!(m.command(Want::Engage, &pose).mcw, MCW_DOF_MODE);
+        m.on_status(status(2, 0));
+        assert_eq!(
+            m.command(Want::Engage, &pose).mcw,
+            MCW_DOF_MODE,
+            "not from STANDBY"
+        );
+        m.on_status(status(1, 0));
+        assert_eq!(m.command(Want::Engage, &pose).mcw, MCW_ENGAGE);
+        m.on_status(status(3, 0));
+        assert_eq!(m.command(Want::Engage, &pose).mcw, MCW_NEW_POSITION);
+        assert_eq!(m.command(Want::Park { disable: true }, &pose).mcw, MCW_PARK);
+        m.on_status(status(7, 0));
+        assert_eq!(m.command(Want::Park { disable: true }, &pose).mcw, MCW_PARK);
+        m.on_status(status(1, 0));
+        assert_eq!(
+            m.command(Want::Park { disable: true }, &pose).mcw,
+            MCW_DISABLE
+        );
+        assert_eq!(m.on_status(status(8, FAULT_ESTOP)), Some(FAULT_ESTOP));
+        m.on_status(status(1, 0));
+        assert_eq!(m.fault(), Some(FAULT_ESTOP), "latched");
+        assert_eq!(m.command(Want::Engage, &pose).mcw, MCW_PARK);
+    }
+}

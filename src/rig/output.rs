@@ -1,0 +1,249 @@
+//! One rig output: profile → safety layer → encoder → transport. [`RigOutput::frame`] makes
+//! and sends one frame; the caller calls it at [`RigOutput::dt_s`] intervals (wall clock at
+//! the edge, the layer itself is pure).
+
+use super::moog::{self, MoogClient, Want};
+use super::profile::{Profile, Protocol};
+use super::safety::{SafetyConfig, SafetyLayer};
+use super::scale::Scale;
+use super::state::RigState;
+use super::transport::Transport;
+use crate::error::InputError;
+use crate::frames::Pose;
+use crate::platform::Rig;
+
+/// The leg ↔ value scale of `profile` on `rig`: `leg_min_m` … `leg_max_m` ↔ 0 … 2ᴺ−1.
+pub fn scale_of(profile: &Profile, rig: &Rig) -> Scale {
+    Scale {
+        leg_min_m: rig.leg_min_m,
+        leg_max_m: rig.leg_max_m,
+        max_count: profile
+            .template
+            .as_ref()
+            .map_or(u32::MAX >> 8, |t| t.max_count()),
+        map: profile.axes,
+    }
+}
+
+struct MoogLink {
+    client: MoogClient,
+    pose: Pose,
+    disabled: bool,
+    buf: [u8; 64],
+}
+
+/// A rig output: owns the transport, the safety layer and the encoder.
+pub struct RigOutput {
+    profile: Profile,
+    rig: Rig,
+    scale: Scale,
+    safety: SafetyLayer,
+    transport: Transport,
+    frame: Vec<u8>,
+    moog: Option<MoogLink>,
+    want_engage: bool,
+    closing: bool,
+    legs_m: [f64; 6],
+    send_errors: u64,
+    last_error: Option<String>,
+}
+
+impl RigOutput {
+    /// Open `profile`'s transport for `rig`. The rig holds park until [`Self::engage`].
+    pub fn open(profile: Profile, rig: &Rig) -> Result<Self, InputError> {
+        let transport = Transport::open(&profile.transport, profile.local)
+            .map_err(|e| InputError::new(&profile.source_name, e).field("transport"))?;
+        let mut safety = SafetyLayer::new(SafetyConfig::new(rig, profile.safety));
+        safety.connected(&format!("{} open", profile.transport));
+        let moog = (profile.protocol == Protocol::Moog6dof2000e).then(|| MoogLink {
+            client: MoogClient::new(),
+            pose: Pose::NEUTRAL,
+            disabled: false,
+            buf: [0; 64],
+        });
+        Ok(RigOutput {
+            scale: scale_of(&profile, rig),
+            legs_m: safety.config().park_legs_m,
+            profile,
+            rig: rig.clone(),
+            safety,
+            transport,
+            frame: Vec::with_capacity(64),
+            moog,
+            want_engage: false,
+            closing: false,
+            send_errors: 0,
+            last_error: None,
+        })
+    }
+
+    /// Interval between frames, `1/rate_hz` (s).
+    pub fn dt_s(&self) -> f64 {
+        1.0 / self.profile.rate_hz
+    }
+
+    /// The profile.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// The safety layer (state, log, counts).
+    pub fn safety(&self) -> &SafetyLayer {
+        &self.safety
+    }
+
+    /// The state.
+    pub fn state(&self) -> RigState {
+        self.safety.state()
+    }
+
+    /// The legs of the last frame (m).
+    pub fn legs_m(&self) -> [f64; 6] {
+        self.legs_m
+    }
+
+    /// Frames that could not be sent.
+    pub fn send_errors(&self) -> u64 {
+        self.send_errors
+    }
+
+    /// The last transport error, if any.
+    pub fn last_error(&self) -> Option<&str> {
+        self.last_error.as_deref()
+    }
+
+    /// The user's say-so: soft start (for MOOG: ENGAGE first, then the soft start once the
+    /// base reports ENGAGED).
+    pub fn engage(&mut self) -> Result<(), String> {
+        if matches!(self.safety.state(), RigState::EStop | RigState::Fault) {
+            return Err(format!("cannot engage while {}", self.safety.state()));
+        }
+        self.want_engage = true;
+        if self.moog.is_none() {
+            self.safety.engage()?;
+        }
+        Ok(())
+    }
+
+    /// Park smoothly.
+    pub fn park(&mut self, why: &str) {
+        self.want_engage = false;
+        self.safety.park(why);
+    }
+
+    /// Park smoothly and, for MOOG, disable the base once it is parked.
+    pub fn park_and_close(&mut self, why: &str) {
+        self.park(why);
+        self.closing = true;
+    }
+
+    /// Emergency stop (latched).
+    pub fn estop(&mut self, why: &str) {
+        self.want_engage = false;
+        self.safety.estop(why);
+    }
+
+    /// Internal error (latched).
+    pub fn fault(&mut self, why: &str) {
+        self.want_engage = false;
+        self.safety.fault(why);
+    }
+
+    /// Master intensity (%).
+    pub fn set_intensity_pct(&mut self, pct: f64) -> Result<(), String> {
+        self.safety.set_intensity_pct(pct)
+    }
+
+    /// True once nothing moves any more: the rig at park and not engaging (for MOOG also
+    /// the base back in IDLE, or faulted, or never heard from, and disabled when closing).
+    pub fn finished(&self) -> bool {
+        let at_rest = self.safety.at_park() && !self.safety.state().is_moving_live();
+        match &self.moog {
+            None => at_rest,
+            Some(m) => {
+                let base_done = match m.client.machine_state() {
+                    None => true,
+                    Some(_) if m.client.fault().is_some() => true,
+                    Some(moog::MachineState::Idle) => !self.closing || m.disabled,
+                    Some(_) => false,
+                };
+                at_rest && base_done
+            }
+        }
+    }
+
+    /// The MOOG base's machine state and latched faults, where this is a MOOG output.
+    pub fn moog_status(&self) -> Option<(Option<moog::MachineState>, Option<u32>)> {
+        self.moog
+            .as_ref()
+            .map(|m| (m.client.machine_state(), m.client.fault()))
+    }
+
+    /// Make and send one frame, `dt_s` after the previous, toward `live_m` (the live pose's
+    /// legs, `None` when the source has nothing fresh). Returns the bytes sent.
+    pub fn frame(&mut self, live_m: Option<&[f64; 6]>) -> &[u8] {
+        let dt = self.dt_s();
+        if let Some(m) = &mut self.moog {
+            while let Ok(Some(n)) = self.transport.recv(&mut m.buf) {
+                if let Some(status) = moog::Status::decode(&m.buf[..n])
+                    && let Some(faults) = m.client.on_status(status)
+                {
+                    let why = format!("motion base fault 0x{faults:04X}");
+                    if faults & moog::FAULT_ESTOP != 0 {
+                        self.safety.estop(&format!("{why} (E-stop)"));
+                    } else {
+                        self.safety.fault(&why);
+                    }
+                    self.want_engage = false;
+                }
+            }
+            if self.want_engage
+                && m.client.engaged()
+                && matches!(self.safety.state(), RigState::Connected | RigState::Parked)
+            {
+                let _ = self.safety.engage();
+            }
+        }
+        let legs = self.safety.step(dt, live_m);
+        self.legs_m = legs;
+        match (&mut self.moog, &self.profile.template) {
+            (Some(m), _) => {
+                match crate::platform::kinematics::forward(&self.rig, &legs, &m.pose) {
+                    Ok(p) => m.pose = p,
+                    Err(e) => self
+                        .safety
+                        .fault(&format!("forward kinematics of the safe legs: {e}")),
+                }
+                let want = if self.want_engage || self.safety.state().is_moving_live() {
+                    Want::Engage
+                } else if !self.safety.at_park() {
+                    Want::Hold
+                } else {
+                    Want::Park {
+                        disable: self.closing,
+                    }
+                };
+                let cmd = m.client.command(want, &m.pose);
+                if cmd.mcw == moog::MCW_DISABLE {
+                    m.disabled = true;
+                }
+                self.frame.clear();
+                self.frame.extend_from_slice(&cmd.encode());
+            }
+            (None, Some(t)) => {
+                let counts = self.scale.counts(&legs);
+                t.encode(&counts, &mut self.frame);
+            }
+            (None, None) => self.frame.clear(),
+        }
+        if let Err(e) = self.transport.send(&self.frame) {
+            self.send_errors += 1;
+            if self.last_error.is_none() {
+                self.safety
+                    .fault(&format!("cannot send to {}: {e}", self.profile.transport));
+            }
+            self.last_error = Some(e.to_string());
+        }
+        &self.frame
+    }
+}

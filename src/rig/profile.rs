@@ -1,0 +1,303 @@
+//! Output profiles (`rigs/*.toml`): a built-in name or a file path, parsed and checked like
+//! every data file (errors name the file, the line and the field).
+//!
+//! ```toml
+//! name = "decimal16"
+//! transport = "udp:127.0.0.1:4123"            # or "serial:/dev/ttyUSB0:115200"
+//! protocol = "template"                       # or "moog-6dof2000e"
+//! template = "<Axis1a>,<Axis2a>,<Axis3a>,<Axis4a>,<Axis5a>,<Axis6a><10>"
+//! encoding = "decimal"                        # binary | decimal | hex
+//! bits = 16                                   # 8 … 24: values 0 … 2^bits − 1
+//! byte_order = "big"                          # binary only: big | little
+//! rate_hz = 100.0
+//! [axes]
+//! leg = [1, 2, 3, 4, 5, 6]                    # Axis K carries leg leg[K]
+//! invert = [false, false, false, false, false, false]
+//! [safety]                                    # see rig::safety
+//! soft_start_s = 3.0
+//! park_s = 3.0
+//! park = "minimum"                            # minimum | neutral
+//! ```
+
+use super::safety::SafetySettings;
+use super::scale::AxisMap;
+use super::template::{self, ByteOrder, Encoding, Template};
+use super::transport::TransportSpec;
+use crate::config::Source;
+use crate::error::InputError;
+use serde::Deserialize;
+use std::net::SocketAddr;
+
+/// The built-in profiles (name, file text).
+pub const BUILT_IN: &[(&str, &str)] = &[
+    ("decimal16", include_str!("../../rigs/decimal16.toml")),
+    ("motion4sim", include_str!("../../rigs/motion4sim.toml")),
+    (
+        "esp32-decimal",
+        include_str!("../../rigs/esp32-decimal.toml"),
+    ),
+    (
+        "odrive-binary",
+        include_str!("../../rigs/odrive-binary.toml"),
+    ),
+    (
+        "moog-6dof2000e",
+        include_str!("../../rigs/moog-6dof2000e.toml"),
+    ),
+];
+
+/// Output rate when the profile gives none (Hz); MOOG bases take 60 Hz.
+pub const DEFAULT_RATE_HZ: f64 = 100.0;
+/// MOOG 6DOF2000E command rate (Hz).
+pub const MOOG_RATE_HZ: f64 = 60.0;
+
+/// What the controller speaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Protocol {
+    /// A SimTools / FlyPT template of actuator positions.
+    #[default]
+    Template,
+    /// MOOG 6DOF2000E in DOF mode (UDP, big-endian, 32-byte command, 40-byte status).
+    #[serde(rename = "moog-6dof2000e")]
+    Moog6dof2000e,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxesFile {
+    #[serde(default = "identity_legs")]
+    leg: [i64; 6],
+    #[serde(default)]
+    invert: [bool; 6],
+}
+
+fn identity_legs() -> [i64; 6] {
+    [1, 2, 3, 4, 5, 6]
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProfileFile {
+    name: String,
+    #[serde(default)]
+    description: String,
+    #[serde(default)]
+    confidence: String,
+    transport: String,
+    #[serde(default)]
+    local: Option<String>,
+    #[serde(default)]
+    protocol: Protocol,
+    template: Option<String>,
+    encoding: Option<Encoding>,
+    bits: Option<u32>,
+    byte_order: Option<ByteOrder>,
+    rate_hz: Option<f64>,
+    axes: Option<AxesFile>,
+    #[serde(default)]
+    safety: SafetySettings,
+}
+
+/// A checked output profile.
+#[derive(Debug, Clone)]
+pub struct Profile {
+    /// Where it came from (`built-in rig profile decimal16` or the path).
+    pub source_name: String,
+    /// The profile's name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// How sure the protocol facts are (reference sheet tags [V], [D], [R]).
+    pub confidence: String,
+    /// Where frames go.
+    pub transport: TransportSpec,
+    /// Local address for the UDP socket (MOOG status replies), where given.
+    pub local: Option<SocketAddr>,
+    /// What the controller speaks.
+    pub protocol: Protocol,
+    /// The template (for [`Protocol::Template`]).
+    pub template: Option<Template>,
+    /// Axis assignment.
+    pub axes: AxisMap,
+    /// Frames per second (Hz).
+    pub rate_hz: f64,
+    /// Soft start, park and intensity.
+    pub safety: SafetySettings,
+}
+
+impl Profile {
+    /// Load a built-in profile by name or a file by path.
+    pub fn load(name_or_path: &str) -> Result<Self, InputError> {
+        let (name, text) = crate::config::read_named(BUILT_IN, name_or_path, "rig profile")?;
+        Self::from_toml(&Source::new(name, &text))
+    }
+
+    /// Parse and check a profile's text.
+    pub fn from_toml(source: &Source) -> Result<Self, InputError> {
+        let file: ProfileFile = source.parse()?;
+        let c = source.checker();
+        let transport =
+            TransportSpec::parse(&file.transport).map_err(|e| c.error("transport", e))?;
+        let local = match &file.local {
+            Some(text) => Some(text.parse::<SocketAddr>().map_err(|_| {
+                c.error(
+                    "local",
+                    format!("`{text}` is not HOST:PORT (e.g. 0.0.0.0:10991)"),
+                )
+            })?),
+            None => None,
+        };
+        let template = match file.protocol {
+            Protocol::Template => {
+                let text = file
+                    .template
+                    .as_deref()
+                    .ok_or_else(|| c.error("template", "a template profile needs `template`"))?;
+                let tokens = template::parse(text).map_err(|e| c.error("template", e))?;
+                let encoding = file.encoding.ok_or_else(|| {
+                    c.error(
+                        "encoding",
+                        "give `encoding` = \"binary\", \"decimal\" or \"hex\"",
+                    )
+                })?;
+                let bits = file
+                    .bits
+                    .ok_or_else(|| c.error("bits", "give `bits` (8 … 24)"))?;
+                if !(8..=24).contains(&bits) {
+                    return Err(c.error("bits", format!("bits {bits} is not 8 … 24")));
+                }
+                if file.byte_order.is_some() && encoding != Encoding::Binary {
+                    return Err(c.error("byte_order", "byte_order applies to binary encoding only"));
+                }
+                let t = Template {
+                    tokens,
+                    encoding,
+                    bits,
+                    byte_order: file.byte_order.unwrap_or(ByteOrder::Big),
+                };
+                t.check().map_err(|e| c.error("template", e))?;
+                Some(t)
+            }
+            Protocol::Moog6dof2000e => {
+                for (key, given) in [
+                    ("template", file.template.is_some()),
+                    ("encoding", file.encoding.is_some()),
+                    ("bits", file.bits.is_some()),
+                    ("byte_order", file.byte_order.is_some()),
+                    ("axes", file.axes.is_some()),
+                ] {
+                    if given {
+                        return Err(c.error(
+                            key,
+                            format!("`{key}` does not apply to protocol moog-6dof2000e (DOF mode)"),
+                        ));
+                    }
+                }
+                if !matches!(transport, TransportSpec::Udp { .. }) {
+                    return Err(c.error(
+                        "transport",
+                        "the MOOG 6DOF2000E is driven over udp:HOST:PORT",
+                    ));
+                }
+                None
+            }
+        };
+        let axes = match &file.axes {
+            None => AxisMap::IDENTITY,
+            Some(a) => {
+                let mut leg = [0usize; 6];
+                for (k, &l) in a.leg.iter().enumerate() {
+                    if !(1..=6).contains(&l) {
+                        return Err(c.error(
+                            "axes.leg",
+                            format!("Axis{} = leg {l}: legs are 1 … 6", k + 1),
+                        ));
+                    }
+                    if a.leg[..k].contains(&l) {
+                        return Err(c.error("axes.leg", format!("leg {l} is given twice")));
+                    }
+                    leg[k] = (l - 1) as usize;
+                }
+                AxisMap {
+                    leg,
+                    invert: a.invert,
+                }
+            }
+        };
+        let default_rate = match file.protocol {
+            Protocol::Template => DEFAULT_RATE_HZ,
+            Protocol::Moog6dof2000e => MOOG_RATE_HZ,
+        };
+        let rate_hz = c.range("rate_hz", file.rate_hz.unwrap_or(default_rate), 1.0, 1000.0)?;
+        let s = &file.safety;
+        c.range("safety.soft_start_s", s.soft_start_s, 0.5, 60.0)?;
+        c.range("safety.park_s", s.park_s, 0.5, 60.0)?;
+        c.range("safety.intensity_pct", s.intensity_pct, 0.0, 100.0)?;
+        c.range("safety.intensity_ramp_s", s.intensity_ramp_s, 0.1, 60.0)?;
+        Ok(Profile {
+            source_name: source.name.clone(),
+            name: file.name,
+            description: file.description,
+            confidence: file.confidence,
+            transport,
+            local,
+            protocol: file.protocol,
+            template,
+            axes,
+            rate_hz,
+            safety: file.safety,
+        })
+    }
+
+    /// The same profile sending to another transport (`--port`).
+    pub fn with_transport(mut self, text: &str) -> Result<Self, InputError> {
+        self.transport = TransportSpec::parse(text).map_err(|e| InputError::new("--port", e))?;
+        Ok(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> InputError {
+        Profile::from_toml(&Source::new("x.toml", text)).unwrap_err()
+    }
+
+    #[test]
+    fn every_built_in_profile_loads() {
+        for (name, _) in BUILT_IN {
+            let p = Profile::load(name).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(&p.name, name);
+        }
+    }
+
+    #[test]
+    fn bad_profiles_name_the_line_and_field() {
+        let base = "name = \"x\"\ntransport = \"udp:127.0.0.1:1\"\ntemplate = \"<Axis1a>,<Axis2a>X\"\nencoding = \"decimal\"\n";
+        let e = err(&format!("{base}bits = 30\n"));
+        assert_eq!((e.line, e.field.as_deref()), (Some(5), Some("bits")));
+        let e = err(&format!("{base}bits = 8\nrate_hz = 0.0\n"));
+        assert_eq!((e.line, e.field.as_deref()), (Some(6), Some("rate_hz")));
+        let e = err(&format!(
+            "{base}bits = 8\n[axes]\nleg = [1, 1, 2, 3, 4, 5]\n"
+        ));
+        assert_eq!((e.line, e.field.as_deref()), (Some(7), Some("axes.leg")));
+        let e = err(&format!("{base}bits = 8\n[safety]\nsoft_start_s = nan\n"));
+        assert_eq!(e.field.as_deref(), Some("safety.soft_start_s"));
+        let e = err(&base.replace("udp:127.0.0.1:1", "tcp:x"));
+        assert_eq!((e.line, e.field.as_deref()), (Some(2), Some("transport")));
+        let e = err(&format!(
+            "{}bits = 8\n",
+            base.replace("<Axis2a>", "<Axis9a>")
+        ));
+        assert_eq!((e.line, e.field.as_deref()), (Some(3), Some("template")));
+        let e = err(&format!("{base}bits = 8\nspeed = 1\n"));
+        assert_eq!(e.field.as_deref(), Some("speed"));
+        let e = err(
+            "name = \"m\"\ntransport = \"udp:127.0.0.1:991\"\nprotocol = \"moog-6dof2000e\"\nbits = 8\n",
+        );
+        assert_eq!((e.line, e.field.as_deref()), (Some(4), Some("bits")));
+    }
+}

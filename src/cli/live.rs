@@ -16,6 +16,7 @@ use washout::error::{Error, InputError, Result};
 use washout::outdir::OutDir;
 use washout::pipeline::{Flight, Rates, Row, Termination};
 use washout::platform::Rig;
+use washout::rig::{RigOutput, RigState};
 use washout::scenario::recorder::{self, RunInfo};
 use washout::sources::{LiveLink, LiveSource, LiveTiming, SourceSpec};
 
@@ -48,9 +49,23 @@ pub struct LiveArgs {
     /// CSV rate of --record (Hz); must divide the simulation rate.
     #[arg(long = "log-rate", default_value_t = 100.0)]
     log_rate: f64,
-    /// Age after which packets count as stopped and the cue fades to 1 g level flight (s).
+    /// Age after which packets count as stopped and the cue fades to 1 g level flight (s);
+    /// with --rig the rig parks.
     #[arg(long, default_value_t = 0.2)]
     timeout: f64,
+    /// Drive a motion rig with the first algorithm's legs through this output profile
+    /// (built-in name or file): soft start once motion arrives, park when the command ends
+    /// (--exit-after, Ctrl-C, SIGTERM; Enter in a terminal is the E-stop) or the source
+    /// times out.
+    #[arg(long)]
+    rig: Option<String>,
+    /// Send the rig's frames to this transport instead of the profile's
+    /// (`udp:HOST:PORT`, `serial:DEVICE[:BAUD]`).
+    #[arg(long, requires = "rig")]
+    port: Option<String>,
+    /// Master intensity of the rig's motion (%, 0 … 100), about neutral.
+    #[arg(long, requires = "rig", default_value_t = 100.0)]
+    intensity: f64,
 }
 
 /// CPU time of this process so far (s), from /proc (Linux); `None` elsewhere.
@@ -104,6 +119,39 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
             .map_err(|e| Error::internal(format!("cannot handle SIGINT/SIGTERM: {e}")))?;
     }
+    let mut rig_out = match &args.rig {
+        Some(r) => {
+            let profile = super::rig_test::load_profile(r, args.port.as_deref())?;
+            if profile.rate_hz > args.rate {
+                return Err(InputError::new(
+                    &profile.source_name,
+                    format!(
+                        "rate_hz {} is above the simulation rate {} Hz",
+                        profile.rate_hz, args.rate
+                    ),
+                )
+                .field("rate_hz")
+                .into());
+            }
+            let mut o = RigOutput::open(profile, &rig)?;
+            o.set_intensity_pct(args.intensity)
+                .map_err(|e| InputError::new("--intensity", e))?;
+            eprintln!(
+                "washout live: rig {} → {} at {:.0} Hz; it soft-starts when motion arrives",
+                o.profile().name,
+                o.profile().transport,
+                o.profile().rate_hz
+            );
+            Some(o)
+        }
+        None => None,
+    };
+    let estop = Arc::new(AtomicBool::new(false));
+    if rig_out.is_some() && super::rig_test::enter_is_estop(&estop) {
+        eprintln!("washout live: Enter = E-stop, Ctrl-C = park and exit");
+    }
+    let mut rig_printed = 0usize;
+    let mut rig_frames: u64 = 0;
     let name = args.source.clone();
     let link = LiveLink::open(&spec)?;
     eprintln!("washout live: {}", link.description);
@@ -131,6 +179,20 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         let now = Instant::now();
         let elapsed = now.duration_since(start).as_secs_f64();
         if stop.load(Ordering::Relaxed) || args.exit_after.is_some_and(|t| elapsed >= t) {
+            if let Some(o) = rig_out.as_mut() {
+                let why = if stop.load(Ordering::Relaxed) {
+                    "SIGINT/SIGTERM"
+                } else {
+                    "--exit-after"
+                };
+                o.park_and_close(why);
+            }
+            break;
+        }
+        if let Some(o) = rig_out.as_mut()
+            && estop.load(Ordering::Relaxed)
+        {
+            o.estop("Enter pressed (E-stop)");
             break;
         }
         if let Some(at) = link.drain_into(flight.source_mut(), start) {
@@ -150,6 +212,23 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
                     log.push(*row);
                 }
             }
+        }
+        if let Some(o) = rig_out.as_mut() {
+            let fresh = flight.source().is_fresh(flight.t_s());
+            let live = flight
+                .last_rows()
+                .first()
+                .filter(|_| fresh)
+                .map(|row| row.legs_m);
+            if live.is_some() && matches!(o.state(), RigState::Connected | RigState::Parked) {
+                let _ = o.engage();
+            }
+            let dt_out = o.dt_s();
+            while (rig_frames as f64) * dt_out <= elapsed {
+                o.frame(live.as_ref());
+                rig_frames += 1;
+            }
+            super::rig_test::print_changes(o, &mut rig_printed);
         }
         if let Some(at) = pending_arrival.take() {
             latencies_ms.push(at.elapsed().as_secs_f64() * 1e3);
@@ -187,6 +266,26 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         eprintln!();
     }
     drop(link);
+    let rig_result = match rig_out.as_mut() {
+        Some(o) => {
+            // Park: keep sending at the output rate until at park (or the time is up).
+            let dt_out = o.dt_s();
+            let park_start = Instant::now();
+            let limit_s = o.profile().safety.park_s + 10.0;
+            let mut n = 0u64;
+            while !o.finished() && park_start.elapsed().as_secs_f64() < limit_s {
+                super::rig_test::wait_for_frame(park_start, n, dt_out);
+                o.frame(None);
+                n += 1;
+                super::rig_test::print_changes(o, &mut rig_printed);
+            }
+            Some(super::rig_test::finish(o, "live"))
+        }
+        None => None,
+    };
+    if let Some(Err(e)) = rig_result {
+        return Err(e);
+    }
     let wall_s = start.elapsed().as_secs_f64();
     let stats = flight.source().stats();
     latencies_ms.sort_by(f64::total_cmp);

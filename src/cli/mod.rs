@@ -10,6 +10,7 @@ mod fly;
 mod frames;
 mod live;
 mod output;
+mod rig_test;
 mod run;
 mod tune;
 
@@ -43,6 +44,9 @@ enum Command {
     /// Take motion live from a running simulator (FlightGear) or a recording played in real
     /// time, through the cueing algorithms and the platform.
     Live(live::LiveArgs),
+    /// Test a rig output before the rig: soft start, each actuator and each DOF alone, park,
+    /// through the same safety layer as `live --rig`.
+    RigTest(rig_test::RigTestArgs),
     /// Run several algorithms on identical motion and score them by perceived motion and rig use.
     Compare(compare::CompareArgs),
     /// Tune an algorithm's parameters for a rig: minimise the perceived-motion error over
@@ -87,6 +91,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Fly(a) => fly::fly(a),
         Command::Cue(a) => cue::cue(a),
         Command::Live(a) => live::live(a),
+        Command::RigTest(a) => rig_test::rig_test(a),
         Command::Compare(a) => compare::compare(a),
         Command::Tune(a) => tune::tune(a),
         Command::Design(a) => design::design(a),

@@ -1,0 +1,203 @@
+//! `washout rig-test --rig PROFILE [--dry-run]`: test the sender before the rig. Soft start
+//! to neutral, each actuator alone slowly across its range, each DOF alone, then park —
+//! all through the same safety layer as `live --rig`. `--dry-run` also prints every frame
+//! decoded back to values and leg lengths.
+
+use super::args::PlatformArgs;
+use std::io::{BufRead, IsTerminal};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use washout::error::{Error, InputError, Result};
+use washout::platform::Rig;
+use washout::rig::sweep::{SEGMENTS, Sweep};
+use washout::rig::{FrameDecoder, Profile, RigOutput, RigState};
+
+/// Arguments of `rig-test`.
+#[derive(clap::Args)]
+pub struct RigTestArgs {
+    /// Output profile: built-in name (decimal16, motion4sim, esp32-decimal, odrive-binary,
+    /// moog-6dof2000e) or a profile file.
+    #[arg(long)]
+    rig: String,
+    /// Send to this transport instead of the profile's (`udp:HOST:PORT`, `serial:DEVICE[:BAUD]`).
+    #[arg(long)]
+    port: Option<String>,
+    /// Also print every frame sent, decoded back to values and leg lengths (stdout).
+    #[arg(long = "dry-run")]
+    dry_run: bool,
+    #[command(flatten)]
+    platform: PlatformArgs,
+    /// Duration of each of the twelve sweep segments (s).
+    #[arg(long = "segment-s", default_value_t = 6.0)]
+    segment_s: f64,
+}
+
+/// Print the output's state changes not printed yet (stderr), with their time.
+pub(super) fn print_changes(output: &RigOutput, printed: &mut usize) {
+    for change in &output.safety().log()[*printed..] {
+        eprintln!("washout rig: {change}");
+    }
+    *printed = output.safety().log().len();
+}
+
+/// In a terminal, Enter is the emergency stop: a thread sets `flag` on each line read.
+pub(super) fn enter_is_estop(flag: &Arc<AtomicBool>) -> bool {
+    if !std::io::stdin().is_terminal() {
+        return false;
+    }
+    let flag = Arc::clone(flag);
+    std::thread::spawn(move || {
+        let stdin = std::io::stdin();
+        for line in stdin.lock().lines() {
+            if line.is_err() {
+                break;
+            }
+            flag.store(true, Ordering::Relaxed);
+        }
+    });
+    true
+}
+
+/// Load `--rig` (with `--port`) for `rig`.
+pub(super) fn load_profile(rig_arg: &str, port: Option<&str>) -> Result<Profile> {
+    let profile = Profile::load(rig_arg)?;
+    Ok(match port {
+        Some(p) => profile.with_transport(p)?,
+        None => profile,
+    })
+}
+
+/// Wait until the wall clock reaches frame `n` at interval `dt_s` after `start`.
+pub(super) fn wait_for_frame(start: Instant, n: u64, dt_s: f64) {
+    let due = start + Duration::from_secs_f64(n as f64 * dt_s);
+    let now = Instant::now();
+    if due > now {
+        std::thread::sleep(due - now);
+    }
+}
+
+/// The summary line at the end and the exit code: 0 when the rig parked normally.
+pub(super) fn finish(output: &RigOutput, what: &str) -> Result<ExitCode> {
+    let s = output.safety();
+    eprintln!(
+        "washout rig: {what}: {} frames, final state {}, {} values clamped, {} send errors",
+        s.frames(),
+        s.state(),
+        s.clamped(),
+        output.send_errors()
+    );
+    if !output.finished() {
+        return Err(Error::internal(
+            "the rig did not reach its park position in time",
+        ));
+    }
+    if let Some(e) = output.last_error() {
+        return Err(Error::internal(format!("sending to the rig failed: {e}")));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
+    if !args.segment_s.is_finite() || !(0.2..=120.0).contains(&args.segment_s) {
+        return Err(InputError::new("--segment-s", "must be 0.2 … 120 s").into());
+    }
+    let rig = Rig::load(&args.platform.platform)?;
+    let profile = load_profile(&args.rig, args.port.as_deref())?;
+    let decoder = FrameDecoder::new(&profile, &rig);
+    let sweep = Sweep::new(&rig, args.segment_s);
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
+            .map_err(|e| Error::internal(format!("cannot handle SIGINT/SIGTERM: {e}")))?;
+    }
+    let estop = Arc::new(AtomicBool::new(false));
+    let terminal = enter_is_estop(&estop);
+    let mut output = RigOutput::open(profile, &rig)?;
+    let dt = output.dt_s();
+    eprintln!(
+        "washout rig-test: {} → {} at {:.0} Hz; {} segments of {:.1} s ({}){}",
+        output.profile().name,
+        output.profile().transport,
+        1.0 / dt,
+        SEGMENTS.len(),
+        args.segment_s,
+        SEGMENTS.join(", "),
+        if terminal {
+            "; Enter = E-stop, Ctrl-C = park"
+        } else {
+            ""
+        }
+    );
+    let mut printed = 0;
+    output.engage().map_err(Error::internal)?;
+    let start = Instant::now();
+    let mut engaged_frames: u64 = 0;
+    let mut segment = None;
+    let mut ending = false;
+    let mut deadline: Option<u64> = None;
+    let limit = (output.profile().safety.park_s + 10.0) / dt;
+    for n in 0u64.. {
+        wait_for_frame(start, n, dt);
+        if !ending {
+            if estop.load(Ordering::Relaxed) {
+                output.estop("Enter pressed (E-stop)");
+                ending = true;
+            } else if stop.load(Ordering::Relaxed) {
+                output.park_and_close("SIGINT/SIGTERM");
+                ending = true;
+            }
+        }
+        let target = if ending {
+            None
+        } else if output.state() == RigState::Engaged {
+            let t = engaged_frames as f64 * dt;
+            engaged_frames += 1;
+            let now = sweep.segment_at(t);
+            if now != segment {
+                if let Some(k) = now {
+                    eprintln!("washout rig-test: {}", SEGMENTS[k]);
+                }
+                segment = now;
+            }
+            match sweep.legs_at(t) {
+                Some(legs) => Some(legs),
+                None => {
+                    output.park_and_close("sweep complete");
+                    ending = true;
+                    None
+                }
+            }
+        } else if output.state() == RigState::Connected && n as f64 * dt > 10.0 {
+            output.park_and_close("the rig did not engage within 10 s");
+            ending = true;
+            None
+        } else if output.state().is_moving_live() || output.state() == RigState::Connected {
+            Some(sweep.neutral_m())
+        } else {
+            ending = true;
+            None
+        };
+        if ending && deadline.is_none() {
+            deadline = Some(n + limit as u64);
+        }
+        let frame = output.frame(target.as_ref()).to_vec();
+        print_changes(&output, &mut printed);
+        if args.dry_run {
+            let line = match decoder.decode(&frame) {
+                Ok(d) => decoder.describe(&d),
+                Err(e) => format!("undecodable frame: {e}"),
+            };
+            println!("{:.3} {} {line}", n as f64 * dt, output.state());
+        }
+        if ending && output.finished() {
+            break;
+        }
+        if deadline.is_some_and(|d| n >= d) {
+            break;
+        }
+    }
+    finish(&output, "rig-test")
+}

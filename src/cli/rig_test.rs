@@ -78,6 +78,23 @@ pub(super) fn wait_for_frame(start: Instant, n: u64, dt_s: f64) {
     }
 }
 
+/// Once parked, keep sending the park position for `hold_s` (a lost datagram or a
+/// controller that missed the last frames still ends at park).
+pub(super) fn hold_at_park(output: &mut RigOutput, hold_s: f64) {
+    if !output.finished() {
+        return;
+    }
+    let start = Instant::now();
+    let dt = output.dt_s();
+    for n in 0..(hold_s / dt).ceil() as u64 {
+        wait_for_frame(start, n, dt);
+        output.frame(None);
+    }
+}
+
+/// Seconds the park position is held on the wire after parking.
+pub(super) const HOLD_AT_PARK_S: f64 = 0.5;
+
 /// The summary line at the end and the exit code: 0 when the rig parked normally.
 pub(super) fn finish(output: &RigOutput, what: &str) -> Result<ExitCode> {
     let s = output.safety();
@@ -199,5 +216,6 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
             break;
         }
     }
+    hold_at_park(&mut output, HOLD_AT_PARK_S);
     finish(&output, "rig-test")
 }

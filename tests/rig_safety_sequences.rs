@@ -1,0 +1,202 @@
+//! The safety sequences on the decoded stream (loopback UDP, profile decimal16): soft start,
+//! intensity change, source timeout → park, E-stop → park, and SIGTERM → park of a real
+//! `washout live --rig` process. Every decoded frame is inside the leg range, no change
+//! between frames exceeds the speed limit (plus one LSB of quantisation), and the last
+//! frames are at the park position.
+
+use std::io::BufRead;
+use std::net::UdpSocket;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+use washout::frames::Pose;
+use washout::platform::Rig;
+use washout::platform::kinematics::inverse;
+use washout::rig::{FrameDecoder, Profile, RigOutput, RigState};
+
+fn listener() -> (UdpSocket, String) {
+    let s = UdpSocket::bind("127.0.0.1:0").unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(3))).unwrap();
+    let port = format!("udp:{}", s.local_addr().unwrap());
+    (s, port)
+}
+
+/// Checks of a decoded stream: range, speed, the last `tail` frames at park.
+fn check_stream(rig: &Rig, legs: &[[f64; 6]], dt_s: f64, lsb_m: f64, tail: usize) {
+    let v_max = rig.leg_max_speed_mps.unwrap();
+    let mut largest = 0.0f64;
+    for (k, l) in legs.iter().enumerate() {
+        for i in 0..6 {
+            assert!(
+                (rig.leg_min_m..=rig.leg_max_m).contains(&l[i]),
+                "frame {k} leg {i} {}",
+                l[i]
+            );
+            if k > 0 {
+                let step = (l[i] - legs[k - 1][i]).abs();
+                largest = largest.max(step);
+                assert!(
+                    step <= v_max * dt_s + lsb_m,
+                    "frame {k} leg {i}: step {step} m"
+                );
+            }
+        }
+    }
+    assert!(largest > 0.0);
+    assert!(legs.len() > tail);
+    for l in &legs[legs.len() - tail..] {
+        for v in l {
+            assert!((v - rig.leg_min_m).abs() <= lsb_m, "at park: {v}");
+        }
+    }
+}
+
+/// A live pose: a 0.3 Hz pitch and heave motion.
+fn live_legs(rig: &Rig, t_s: f64) -> [f64; 6] {
+    let w = 2.0 * std::f64::consts::PI * 0.3 * t_s;
+    inverse(
+        rig,
+        &Pose::from_array([0.0, 0.0, 0.03 * w.sin(), 0.0, 0.08 * w.cos(), 0.0]),
+    )
+}
+
+#[test]
+fn soft_start_intensity_timeout_and_estop_park_on_the_wire() {
+    let rig = Rig::load("default").unwrap();
+    let (socket, port) = listener();
+    let profile = Profile::load("decimal16")
+        .unwrap()
+        .with_transport(&port)
+        .unwrap();
+    let decoder = FrameDecoder::new(&profile, &rig);
+    let mut out = RigOutput::open(profile, &rig).unwrap();
+    let dt = out.dt_s();
+    let mut decoded = Vec::new();
+    let mut buf = [0u8; 256];
+    let mut t = 0.0;
+    let mut run = |out: &mut RigOutput, frames: usize, live: bool, decoded: &mut Vec<[f64; 6]>| {
+        for _ in 0..frames {
+            let target = live.then(|| live_legs(&rig, t));
+            out.frame(target.as_ref());
+            t += dt;
+            let n = socket.recv(&mut buf).unwrap();
+            let d = decoder.decode(&buf[..n]).unwrap();
+            decoded.push(d.legs_m.map(Option::unwrap));
+        }
+    };
+    // Nothing moves before engage.
+    run(&mut out, 50, true, &mut decoded);
+    assert!(
+        decoded
+            .iter()
+            .all(|l| l.iter().all(|v| *v == rig.leg_min_m))
+    );
+    out.engage().unwrap();
+    run(&mut out, 350, true, &mut decoded);
+    assert_eq!(out.state(), RigState::Engaged);
+    out.set_intensity_pct(30.0).unwrap();
+    run(&mut out, 300, true, &mut decoded);
+    assert!((out.safety().intensity_pct() - 30.0).abs() < 1e-9);
+    // The source stops: park.
+    run(&mut out, 400, false, &mut decoded);
+    assert_eq!(out.state(), RigState::Parked);
+    check_stream(&rig, &decoded, dt, decoder.lsb_m(), 20);
+    // Re-engage, then the E-stop.
+    decoded.clear();
+    out.engage().unwrap();
+    run(&mut out, 400, true, &mut decoded);
+    out.estop("test E-stop");
+    run(&mut out, 400, true, &mut decoded);
+    assert_eq!(out.state(), RigState::EStop);
+    assert!(out.finished() && out.engage().is_err());
+    check_stream(&rig, &decoded, dt, decoder.lsb_m(), 20);
+    assert_eq!(out.safety().clamped(), 0);
+    let states: Vec<RigState> = out.safety().log().iter().map(|c| c.to).collect();
+    assert_eq!(
+        states,
+        [
+            RigState::Connected,
+            RigState::Starting,
+            RigState::Engaged,
+            RigState::Parking,
+            RigState::Parked,
+            RigState::Starting,
+            RigState::Engaged,
+            RigState::EStop,
+        ]
+    );
+}
+
+#[test]
+fn sigterm_parks_a_live_process() {
+    let rig = Rig::load("default").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("motion.csv");
+    let mut text = String::from("t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n");
+    for k in 0..3000 {
+        let t = k as f64 * 0.01;
+        text += &format!(
+            "{t},{},0,-9.81,0,{},0\n",
+            1.5 * (0.5 * t).sin(),
+            0.1 * (0.7 * t).sin()
+        );
+    }
+    std::fs::write(&csv, text).unwrap();
+    let (socket, port) = listener();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_washout"))
+        .args(["live", "--source"])
+        .arg(format!("replay:{}", csv.display()))
+        .args(["--rig", "decimal16", "--port", &port, "--exit-after", "60"])
+        .stdin(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let profile = Profile::load("decimal16").unwrap();
+    let decoder = FrameDecoder::new(&profile, &rig);
+    let mut buf = [0u8; 256];
+    let mut legs = Vec::new();
+    let start = Instant::now();
+    let mut signalled = false;
+    while let Ok(n) = socket.recv(&mut buf) {
+        legs.push(
+            decoder
+                .decode(&buf[..n])
+                .unwrap()
+                .legs_m
+                .map(Option::unwrap),
+        );
+        if !signalled && start.elapsed() > Duration::from_secs(4) {
+            let pid = child.id().to_string();
+            assert!(
+                Command::new("kill")
+                    .args(["-TERM", &pid])
+                    .status()
+                    .unwrap()
+                    .success()
+            );
+            signalled = true;
+        }
+    }
+    let status = child.wait().unwrap();
+    let stderr: Vec<String> = std::io::BufReader::new(child.stderr.take().unwrap())
+        .lines()
+        .map(Result::unwrap)
+        .collect();
+    assert!(signalled && status.success(), "{status}: {stderr:?}");
+    assert!(
+        stderr
+            .iter()
+            .any(|l| l.contains("engaged → parking (SIGINT/SIGTERM)")),
+        "{stderr:?}"
+    );
+    assert!(
+        stderr.iter().any(|l| l.contains("parking → parked")),
+        "{stderr:?}"
+    );
+    // It moved, and it parked within the limits.
+    let above = legs
+        .iter()
+        .map(|l| l[0] - rig.leg_min_m)
+        .fold(0.0, f64::max);
+    assert!(above > 0.05, "moved {above} m");
+    check_stream(&rig, &legs, 0.01, decoder.lsb_m(), 10);
+}

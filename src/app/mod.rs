@@ -11,6 +11,7 @@ pub mod lane_edits;
 pub mod metrics_table;
 pub mod palette;
 pub mod params_ui;
+pub mod plot_range;
 pub mod plots;
 pub mod recordings;
 pub mod rig_view;

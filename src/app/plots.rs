@@ -1,9 +1,12 @@
 //! The live plots below the rig views, one page at a time: specific force, angular rate, the
 //! washout channels, leg lengths and stroke use. White is the aircraft, colours what each
-//! lane's platform delivers. The histories are borrowed, not copied (10 Hz points).
+//! lane's platform delivers. The histories are borrowed, not copied (10 Hz points). Each
+//! plot shows at least a minimum span for its unit and keeps its legend above the data
+//! ([`super::plot_range`]); a lane's lines share one legend entry (its colour).
 
 use super::history::Series;
 use super::palette;
+use super::plot_range::{self, y_range};
 use super::session::{LaneHistory, LiveSession};
 use crate::cueing::AlgorithmSpec;
 use crate::cueing::params::AlgorithmParams;
@@ -65,51 +68,144 @@ impl Plots {
         });
         let height = (ui.available_height() - 8.0).max(60.0);
         let width = (ui.available_width() / 3.0 - 8.0).max(100.0);
-        let plot = |id: &str, y_label: &str| {
-            Plot::new(id.to_string())
+        let plot = |id: &str, y_label: &str, range: Option<(f64, f64)>| {
+            let mut plot = Plot::new(id.to_string())
                 .height(height)
                 .width(width)
                 .show_crosshair(false)
                 .show_background(false)
                 .allow_scroll(false)
-                .legend(Legend::default())
+                .legend(Legend::default().position(egui_plot::Corner::RightTop))
                 .y_axis_label(y_label.to_string())
-                .x_axis_label("t (s)")
+                .x_axis_label("t (s)");
+            if let Some((lo, hi)) = range {
+                plot = plot.include_y(lo).include_y(hi);
+            }
+            plot
         };
         let s = session;
+        let lanes = s.lane_count();
+        let height_px = f64::from(height);
         ui.horizontal(|ui| match self.page {
             PlotPage::SpecificForce | PlotPage::AngularRate => {
                 let force = self.page == PlotPage::SpecificForce;
                 for axis in 0..3 {
-                    let (name, unit) = if force {
-                        (["f_x", "f_y", "f_z"][axis], "m/s²")
+                    let (name, unit, min_span) = if force {
+                        (
+                            ["f_x", "f_y", "f_z"][axis],
+                            "m/s²",
+                            plot_range::MIN_SPAN_MPS2,
+                        )
                     } else {
-                        (["p", "q", "r"][axis], "rad/s")
+                        (["p", "q", "r"][axis], "rad/s", plot_range::MIN_SPAN_RADPS)
                     };
-                    plot(name, &format!("{name} ({unit})")).show(ui, |p| {
+                    let range = y_range(
+                        motion_series(s, force, axis),
+                        &[],
+                        min_span,
+                        1 + lanes,
+                        height_px,
+                    );
+                    plot(name, &format!("{name} ({unit})"), range).show(ui, |p| {
                         motion_lines(p, s, force, axis, name);
                     });
                 }
             }
             PlotPage::Channels => {
-                plot("hp_accel", "high-passed accel (m/s²)").show(ui, |p| {
-                    lane_axis_lines(p, s, &["x", "y", "z"], |h| &h.hp_accel);
+                let range = y_range(
+                    s.lanes()
+                        .flat_map(|(_, l)| l.history.hp_accel.iter().map(Series::points)),
+                    &[],
+                    plot_range::MIN_SPAN_MPS2,
+                    lanes,
+                    height_px,
+                );
+                plot("hp_accel", "high-passed accel x, y, z (m/s²)", range).show(ui, |p| {
+                    lane_axis_lines(p, s, |h| &h.hp_accel);
                 });
-                plot("tilt", "tilt (rad), tilt rate (rad/s)").show(ui, |p| tilt_lines(p, s));
-                plot("hp_rate", "high-passed rates (rad/s)").show(ui, |p| {
-                    lane_axis_lines(p, s, &["roll", "pitch", "yaw"], |h| &h.hp_rate);
+                let limits: Vec<f64> = s
+                    .lanes()
+                    .filter_map(|(spec, _)| tilt_rate_limit_radps(spec))
+                    .flat_map(|l| [l, -l])
+                    .collect();
+                let range = y_range(
+                    s.lanes().flat_map(|(_, l)| {
+                        l.history
+                            .tilt
+                            .iter()
+                            .chain(&l.history.tilt_rate)
+                            .map(Series::points)
+                    }),
+                    &limits,
+                    plot_range::MIN_SPAN_RAD,
+                    lanes,
+                    height_px,
+                );
+                plot(
+                    "tilt",
+                    "tilt (rad, solid), tilt rate (rad/s, dashed; limit dotted)",
+                    range,
+                )
+                .show(ui, |p| tilt_lines(p, s));
+                let range = y_range(
+                    s.lanes()
+                        .flat_map(|(_, l)| l.history.hp_rate.iter().map(Series::points)),
+                    &[],
+                    plot_range::MIN_SPAN_RADPS,
+                    lanes,
+                    height_px,
+                );
+                plot(
+                    "hp_rate",
+                    "high-passed rates roll, pitch, yaw (rad/s)",
+                    range,
+                )
+                .show(ui, |p| {
+                    lane_axis_lines(p, s, |h| &h.hp_rate);
                 });
             }
             PlotPage::Legs => {
+                let limits = [s.rig().leg_min_m, s.rig().leg_max_m];
                 for (k, legs) in [(0usize, 0..3usize), (1, 3..6)] {
-                    plot(&format!("legs{k}"), "leg length (m)").show(ui, |p| {
+                    let range = y_range(
+                        s.lanes().flat_map(|(_, l)| {
+                            l.history.legs[legs.clone()].iter().map(Series::points)
+                        }),
+                        &limits,
+                        plot_range::MIN_SPAN_M,
+                        lanes + 1,
+                        height_px,
+                    );
+                    let title = format!("leg {}–{} length (m)", legs.start + 1, legs.end);
+                    plot(&format!("legs{k}"), &title, range).show(ui, |p| {
                         leg_lines(p, s, legs);
                     });
                 }
-                plot("pose", "stroke use (%)").show(ui, |p| stroke_bars(p, s));
+                let range = y_range([], &[0.0, 100.0], 0.0, lanes, height_px);
+                plot("pose", "stroke use per leg (%)", range).show(ui, |p| stroke_bars(p, s));
             }
         });
     }
+}
+
+/// The aircraft's and every lane's felt specific force (or rate) series on one axis.
+fn motion_series(
+    s: &LiveSession,
+    force: bool,
+    axis: usize,
+) -> impl Iterator<Item = &[egui_plot::PlotPoint]> {
+    let aircraft = if force {
+        &s.aircraft_history.f[axis]
+    } else {
+        &s.aircraft_history.w[axis]
+    };
+    std::iter::once(aircraft.points()).chain(s.lanes().map(move |(_, l)| {
+        if force {
+            l.history.sim_f[axis].points()
+        } else {
+            l.history.sim_w[axis].points()
+        }
+    }))
 }
 
 /// The aircraft's and every lane's felt specific force (or rate) on one axis.
@@ -139,18 +235,18 @@ fn motion_lines<'a>(p: &mut PlotUi<'a>, s: &'a LiveSession, force: bool, axis: u
     }
 }
 
-/// One line per lane and axis of a three-axis channel, shaded per axis.
+/// One line per lane and axis of a three-axis channel, shaded per axis (darker: later
+/// axis); one legend entry per lane.
 fn lane_axis_lines<'a>(
     p: &mut PlotUi<'a>,
     s: &'a LiveSession,
-    axes: &[&str; 3],
     series: impl Fn(&'a LaneHistory) -> &'a [Series; 3],
 ) {
     for (i, (spec, l)) in s.lanes().enumerate() {
-        for (k, n) in axes.iter().enumerate() {
+        for k in 0..3 {
             p.line(
                 Line::new(
-                    format!("{} {n}", spec.label),
+                    spec.label.clone(),
                     PlotPoints::Borrowed(series(&l.history)[k].points()),
                 )
                 .color(palette::lane(i).gamma_multiply(1.0 - 0.25 * k as f32)),
@@ -164,26 +260,25 @@ fn tilt_lines<'a>(p: &mut PlotUi<'a>, s: &'a LiveSession) {
     for (i, (spec, l)) in s.lanes().enumerate() {
         let color = palette::lane(i);
         if let Some(limit) = tilt_rate_limit_radps(spec) {
-            let name = format!("{} tilt-rate limit", spec.label);
             for y in [limit, -limit] {
                 p.hline(
-                    HLine::new(name.clone(), y)
+                    HLine::new(spec.label.clone(), y)
                         .color(color)
                         .style(egui_plot::LineStyle::dotted_loose()),
                 );
             }
         }
-        for (k, n) in ["roll", "pitch"].iter().enumerate() {
+        for k in 0..2 {
             p.line(
                 Line::new(
-                    format!("{} tilt {n}", spec.label),
+                    spec.label.clone(),
                     PlotPoints::Borrowed(l.history.tilt[k].points()),
                 )
                 .color(color.gamma_multiply(1.0 - 0.3 * k as f32)),
             );
             p.line(
                 Line::new(
-                    format!("{} tilt rate {n}", spec.label),
+                    spec.label.clone(),
                     PlotPoints::Borrowed(l.history.tilt_rate[k].points()),
                 )
                 .color(color.gamma_multiply(0.5))
@@ -195,13 +290,13 @@ fn tilt_lines<'a>(p: &mut PlotUi<'a>, s: &'a LiveSession) {
 
 /// Lengths of legs `legs` of every lane, between the rig's limits.
 fn leg_lines<'a>(p: &mut PlotUi<'a>, s: &'a LiveSession, legs: std::ops::Range<usize>) {
-    p.hline(HLine::new("min", s.rig().leg_min_m).color(palette::LIMIT));
-    p.hline(HLine::new("max", s.rig().leg_max_m).color(palette::LIMIT));
+    p.hline(HLine::new("leg limits", s.rig().leg_min_m).color(palette::LIMIT));
+    p.hline(HLine::new("leg limits", s.rig().leg_max_m).color(palette::LIMIT));
     for (i, (spec, l)) in s.lanes().enumerate() {
         for leg in legs.clone() {
             p.line(
                 Line::new(
-                    format!("{} leg {}", spec.label, leg + 1),
+                    spec.label.clone(),
                     PlotPoints::Borrowed(l.history.legs[leg].points()),
                 )
                 .color(palette::lane(i).gamma_multiply(1.0 - 0.2 * (leg % 3) as f32)),

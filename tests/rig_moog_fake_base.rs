@@ -1,0 +1,151 @@
+//! MOOG 6DOF2000E against the fake motion base on loopback: engage (only from IDLE), run,
+//! park (before disable), and an E-stop fault latched by the host.
+
+use std::time::{Duration, Instant};
+use washout::config::Source;
+use washout::frames::Pose;
+use washout::platform::Rig;
+use washout::platform::kinematics::inverse;
+use washout::rig::moog::{
+    MCW_DISABLE, MCW_ENGAGE, MCW_NEW_POSITION, MCW_PARK, MachineState, pose_of_dofs,
+};
+use washout::rig::moog_fake::FakeMotionBase;
+use washout::rig::{Profile, RigOutput, RigState};
+
+fn output(base: &FakeMotionBase, rig: &Rig) -> RigOutput {
+    let text = washout::rig::profile::BUILT_IN
+        .iter()
+        .find(|(n, _)| *n == "moog-6dof2000e")
+        .unwrap()
+        .1
+        .to_string()
+        + "soft_start_s = 1.0\npark_s = 1.0\n";
+    let profile = Profile::from_toml(&Source::new("moog test", &text))
+        .unwrap()
+        .with_transport(&format!("udp:{}", base.address))
+        .unwrap();
+    RigOutput::open(profile, rig).unwrap()
+}
+
+/// Send frames in real time for `seconds` (or until `until` holds) toward a small motion.
+fn run(
+    out: &mut RigOutput,
+    rig: &Rig,
+    seconds: f64,
+    live: bool,
+    until: impl Fn(&RigOutput) -> bool,
+) {
+    let start = Instant::now();
+    let dt = out.dt_s();
+    let mut n = 0u32;
+    while start.elapsed().as_secs_f64() < seconds && !until(out) {
+        let t = f64::from(n) * dt;
+        let legs = inverse(
+            rig,
+            &Pose::from_array([0.0, 0.0, 0.0, 0.05 * t.sin(), 0.0, 0.0]),
+        );
+        out.frame(live.then_some(&legs));
+        n += 1;
+        let due = start + Duration::from_secs_f64(f64::from(n) * dt);
+        if let Some(wait) = due.checked_duration_since(Instant::now()) {
+            std::thread::sleep(wait);
+        }
+    }
+}
+
+#[test]
+fn engage_run_park_and_disable() {
+    let rig = Rig::load("default").unwrap();
+    let base = FakeMotionBase::start("127.0.0.1:0".parse().unwrap(), 0.3).unwrap();
+    let mut out = output(&base, &rig);
+    assert_eq!(out.dt_s(), 1.0 / 60.0);
+    out.engage().unwrap();
+    run(&mut out, &rig, 5.0, true, |o| {
+        o.state() == RigState::Engaged
+    });
+    assert_eq!(out.state(), RigState::Engaged);
+    run(&mut out, &rig, 1.0, true, |_| false);
+    out.park_and_close("test end");
+    run(&mut out, &rig, 5.0, false, RigOutput::finished);
+    assert!(out.finished(), "{:?}", out.moog_status());
+    let log = base.log();
+    assert!(log.violations.is_empty(), "{:?}", log.violations);
+    assert_eq!(
+        log.states,
+        [
+            MachineState::Idle,
+            MachineState::Engaged,
+            MachineState::Parking,
+            MachineState::Idle
+        ]
+    );
+    let mcws: Vec<u32> = log.commands.iter().map(|(c, _)| c.mcw).collect();
+    let first = |mcw| mcws.iter().position(|m| *m == mcw).unwrap();
+    assert!(first(MCW_ENGAGE) < first(MCW_NEW_POSITION));
+    assert!(first(MCW_NEW_POSITION) < first(MCW_PARK));
+    assert_eq!(*mcws.last().unwrap(), MCW_DISABLE, "disabled after parking");
+    assert_eq!(mcws.iter().filter(|m| **m == MCW_DISABLE).count(), 1);
+    // Positions: inside the leg range, within the speed limit from one command to the next,
+    // and back at neutral before PARK.
+    let positions: Vec<[f64; 6]> = log
+        .commands
+        .iter()
+        .filter(|(c, _)| c.mcw == MCW_NEW_POSITION)
+        .map(|(c, _)| inverse(&rig, &pose_of_dofs(&c.dofs)))
+        .collect();
+    assert!(positions.len() > 60);
+    let v_max = rig.leg_max_speed_mps.unwrap();
+    let mut moved = 0.0f64;
+    let neutral = inverse(&rig, &Pose::NEUTRAL);
+    for (k, legs) in positions.iter().enumerate() {
+        for i in 0..6 {
+            assert!((rig.leg_min_m..=rig.leg_max_m).contains(&legs[i]));
+            moved = moved.max((legs[i] - neutral[i]).abs());
+            if k > 0 {
+                assert!((legs[i] - positions[k - 1][i]).abs() <= v_max / 60.0 + 1e-5);
+            }
+        }
+    }
+    assert!(moved > 0.005, "it moved ({moved} m)");
+    for (a, b) in positions.last().unwrap().iter().zip(neutral) {
+        assert!((a - b).abs() < 1e-5, "at neutral before PARK");
+    }
+}
+
+#[test]
+fn an_estop_fault_is_latched_and_parks() {
+    let rig = Rig::load("default").unwrap();
+    let base = FakeMotionBase::start("127.0.0.1:0".parse().unwrap(), 0.3).unwrap();
+    let mut out = output(&base, &rig);
+    out.engage().unwrap();
+    run(&mut out, &rig, 5.0, true, |o| {
+        o.state() == RigState::Engaged
+    });
+    run(&mut out, &rig, 0.5, true, |_| false);
+    base.estop();
+    run(&mut out, &rig, 3.0, true, RigOutput::finished);
+    assert_eq!(out.state(), RigState::EStop);
+    assert!(out.finished());
+    assert_eq!(out.moog_status().unwrap().1, Some(0x8000));
+    assert!(out.engage().is_err(), "latched");
+    let log = base.log();
+    assert!(log.violations.is_empty(), "{:?}", log.violations);
+    // After the fault the host sends no position and no ENGAGE (one command may cross the
+    // fault's first status reply on the wire).
+    let fault_at = log
+        .commands
+        .iter()
+        .position(|(_, s)| matches!(s, MachineState::Fault(_)))
+        .unwrap();
+    assert!(
+        log.commands[fault_at + 2..]
+            .iter()
+            .all(|(c, _)| c.mcw != MCW_NEW_POSITION && c.mcw != MCW_ENGAGE)
+    );
+    assert!(
+        out.safety()
+            .log()
+            .iter()
+            .any(|c| c.to == RigState::EStop && c.why.contains("0x8000"))
+    );
+}

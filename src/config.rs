@@ -6,7 +6,7 @@
 //! parse but are not acceptable (non-finite, out of range) are checked afterwards by
 //! [`Checker`], which finds the line of the offending key in the source text.
 
-use crate::error::InputError;
+use crate::error::{InputError, Num};
 use serde::de::DeserializeOwned;
 
 /// Where a TOML document came from: a file path or a built-in name, and its text.
@@ -27,17 +27,43 @@ impl<'a> Source<'a> {
         }
     }
 
-    /// Parse the whole document into `T`, mapping parser errors to an [`InputError`].
+    /// Parse the whole document into `T`, mapping parser errors to an [`InputError`] that
+    /// names the line and the dotted key (`trim.airspeed_mps`) where the parser stopped.
     pub fn parse<T: DeserializeOwned>(&self) -> Result<T, InputError> {
-        toml::from_str::<T>(self.text).map_err(|e| {
-            let line = e.span().map(|span| line_of_offset(self.text, span.start));
-            let message = e.message().trim().to_string();
-            let mut err = InputError::new(&self.name, message.clone()).at_line(line);
-            if let Some(field) = field_in_message(&message) {
-                err = err.field(field);
-            }
-            err
-        })
+        toml::from_str::<T>(self.text).map_err(|e| self.parse_error(&e))
+    }
+
+    /// The [`InputError`] for a `toml` error: line from its span, field from the key path
+    /// the deserializer was in (plus the field a "missing/unknown field" message names), or
+    /// for a syntax error the key written on that line under its table header. A value or
+    /// a token quoted in the message is never taken for the field.
+    pub fn parse_error(&self, e: &toml::de::Error) -> InputError {
+        let offset = e.span().map(|span| span.start);
+        let line = offset.map(|o| line_of_offset(self.text, o));
+        let message = e.message().trim().to_string();
+        let mut path = error_keys(e);
+        if let Some(named) = field_named_by(&message) {
+            path.push(named);
+        }
+        if path.is_empty()
+            && let Some(o) = offset
+        {
+            path = key_path_at(self.text, o);
+        }
+        // A missing field has no span of its own: point at its table's header, or line 1
+        // for the top level (the whole document).
+        let line = line.or_else(|| {
+            let table = &path[..path.len().saturating_sub(1)];
+            (!table.is_empty())
+                .then(|| find_key_line(self.text, &table.join(".")))
+                .flatten()
+                .or(Some(1))
+        });
+        let mut err = InputError::new(&self.name, message).at_line(line);
+        if !path.is_empty() {
+            err = err.field(path.join("."));
+        }
+        err
     }
 
     /// A checker for values of this document.
@@ -79,40 +105,250 @@ pub fn line_of_offset(text: &str, offset: usize) -> usize {
         + 1
 }
 
-/// serde names the field in back-quotes: "missing field `mass_kg`".
-fn field_in_message(message: &str) -> Option<String> {
-    let start = message.find('`')? + 1;
-    let len = message[start..].find('`')?;
-    Some(message[start..start + len].to_string())
+/// The key path `toml` records for a deserialization error (`["trim", "airspeed_mps"]`).
+/// `toml` keeps it private but prints it as ``in `a.b` `` when the error has no input
+/// attached, so a copy without the input gives it.
+fn error_keys(e: &toml::de::Error) -> Vec<String> {
+    let mut bare = e.clone();
+    bare.set_input(None);
+    let text = bare.to_string();
+    let Some(last) = text.lines().rev().find(|l| !l.trim().is_empty()) else {
+        return Vec::new();
+    };
+    match last
+        .trim()
+        .strip_prefix("in `")
+        .and_then(|r| r.strip_suffix('`'))
+    {
+        Some(path) if !path.is_empty() => path.split('.').map(str::to_string).collect(),
+        _ => Vec::new(),
+    }
 }
 
-/// Line of `key = ...` in the TOML text; `path` is dotted (`trim.airspeed_mps`): the table part
-/// narrows the search to lines after that table's header.
-pub fn find_key_line(text: &str, path: &str) -> Option<usize> {
-    let (table, key) = match path.rfind('.') {
-        Some(i) => (&path[..i], &path[i + 1..]),
-        None => ("", path),
-    };
-    // Strip array indices such as `event[3]` from the table part for header matching.
-    let table_plain: String = table.split('[').next().unwrap_or("").to_string();
-    let mut in_table = table.is_empty();
-    let mut first_match = None;
+/// The field serde names in "missing field `x`", "unknown field `x`", "duplicate field `x`"
+/// (and `toml`'s "duplicate key `x`"); no other back-quoted text is a field name.
+fn field_named_by(message: &str) -> Option<String> {
+    for prefix in [
+        "missing field `",
+        "unknown field `",
+        "duplicate field `",
+        "duplicate key `",
+    ] {
+        if let Some(start) = message.find(prefix) {
+            let rest = &message[start + prefix.len()..];
+            let len = rest.find('`')?;
+            return Some(rest[..len].to_string());
+        }
+    }
+    None
+}
+
+/// For a syntax error at byte `offset`: the table header in force there and the key written
+/// on that line (`["trim", "airspeed_mps"]`), or the header itself when the line is one.
+pub fn key_path_at(text: &str, offset: usize) -> Vec<String> {
+    let target = line_of_offset(text, offset);
+    let mut table: Vec<String> = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = raw.trim();
-        if line.starts_with('[') {
-            let name = line.trim_matches(|c| c == '[' || c == ']').trim();
-            in_table = table.is_empty() || name == table_plain || name.starts_with(&table_plain);
+        let header = header_of(line);
+        let is_header = header.is_some();
+        if let Some((name, _)) = header {
+            table = name;
+        }
+        if i + 1 == target {
+            if is_header {
+                return table;
+            }
+            let Some(eq) = line.find('=') else {
+                return table;
+            };
+            let mut path = table;
+            path.extend(split_key(&line[..eq]));
+            return path;
+        }
+    }
+    table
+}
+
+/// The table a header line opens (`[a.b]` → `(["a", "b"], false)`, `[[event]]` → array),
+/// or `None` for any other line, including rows of a multi-line array (`[0.1, 0.2],`).
+pub fn header_of(line: &str) -> Option<(Vec<String>, bool)> {
+    let line = line.trim();
+    let array = line.starts_with("[[");
+    let inner = line.strip_prefix('[')?.trim_start_matches('[');
+    let end = inner.find(']')?;
+    let name = inner[..end].trim();
+    let first = name.chars().next()?;
+    let keyish = |c: char| c.is_ascii_alphanumeric() || "_-.\"' ".contains(c);
+    if !(first.is_ascii_alphabetic() || first == '_' || first == '"' || first == '\'')
+        || !name.chars().all(keyish)
+    {
+        return None;
+    }
+    let rest = inner[end..].trim_start_matches(']').trim();
+    if !(rest.is_empty() || rest.starts_with('#')) {
+        return None;
+    }
+    Some((split_key(name), array))
+}
+
+/// `a . "b c"` → `["a", "b c"]`; an empty or unreadable key gives no parts.
+fn split_key(key: &str) -> Vec<String> {
+    key.split('.')
+        .map(|p| p.trim().trim_matches('"').trim_matches('\'').to_string())
+        .filter(|p| !p.is_empty())
+        .collect()
+}
+
+/// `[f64; N]` read from an array of exactly `N` numbers: too few *and* too many elements are
+/// an error at the array's own line (serde's array impl silently drops extra elements).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Exact<const N: usize>(pub [f64; N]);
+
+impl<'de, const N: usize> serde::Deserialize<'de> for Exact<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<const N: usize>;
+        impl<'de, const N: usize> serde::de::Visitor<'de> for V<N> {
+            type Value = Exact<N>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "an array of {N} numbers")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut out = [0.0; N];
+                let mut len = 0usize;
+                while let Some(v) = seq.next_element::<f64>()? {
+                    if len < N {
+                        out[len] = v;
+                    }
+                    len += 1;
+                }
+                if len != N {
+                    return Err(serde::de::Error::custom(format!(
+                        "expected an array of exactly {N} numbers, found {len}"
+                    )));
+                }
+                Ok(Exact(out))
+            }
+        }
+        d.deserialize_seq(V::<N>)
+    }
+}
+
+/// Deserialize `[f64; N]` from an array of exactly `N` numbers. Use as
+/// `#[serde(deserialize_with = "crate::config::exact_array")]`.
+pub fn exact_array<'de, D, const N: usize>(d: D) -> Result<[f64; N], D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    <Exact<N> as serde::Deserialize>::deserialize(d).map(|e| e.0)
+}
+
+/// Deserialize `[[f64; M]; N]` (e.g. six `[x, y, z]` joints): exactly `N` rows of exactly `M`
+/// numbers each.
+pub fn exact_rows<'de, D, const N: usize, const M: usize>(d: D) -> Result<[[f64; M]; N], D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    struct V<const N: usize, const M: usize>;
+    impl<'de, const N: usize, const M: usize> serde::de::Visitor<'de> for V<N, M> {
+        type Value = [[f64; M]; N];
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "an array of {N} arrays of {M} numbers")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = [[0.0; M]; N];
+            let mut len = 0usize;
+            while let Some(row) = seq.next_element::<Exact<M>>()? {
+                if len < N {
+                    out[len] = row.0;
+                }
+                len += 1;
+            }
+            if len != N {
+                return Err(serde::de::Error::custom(format!(
+                    "expected exactly {N} rows of {M} numbers, found {len} rows"
+                )));
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_seq(V::<N, M>)
+}
+
+/// Line of `key = ...` in the TOML text; `path` is dotted (`trim.airspeed_mps`, with an
+/// index for arrays of tables: `event[3].value`, `joystick.axis[1].expo`): the table part
+/// picks the table (the n-th `[[…]]` for an index), dotted keys inside a table count too.
+/// Where the key is not written, the line of the table's header (or of a header named
+/// `path`), else the first line with that key anywhere.
+pub fn find_key_line(text: &str, path: &str) -> Option<usize> {
+    // Split `a.b[2].c` into plain parts and the index of the indexed table, if any.
+    let mut parts: Vec<String> = Vec::new();
+    let mut index: Option<(usize, usize)> = None; // (number of table parts, index)
+    for seg in path.split('.') {
+        match seg.split_once('[') {
+            Some((name, rest)) => {
+                parts.push(name.to_string());
+                if let Ok(i) = rest.trim_end_matches(']').parse::<usize>() {
+                    index = Some((parts.len(), i));
+                }
+            }
+            None => parts.push(seg.to_string()),
+        }
+    }
+    let key = parts.last().cloned().unwrap_or_default();
+    let table_len = parts.len().saturating_sub(1);
+    let mut header: Vec<String> = Vec::new();
+    let mut counts: std::collections::HashMap<Vec<String>, usize> = Default::default();
+    let mut header_index = 0usize;
+    let (mut table_line, mut named_header_line, mut loose) = (None, None, None);
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if let Some((name, array)) = header_of(line) {
+            header = name;
+            if array {
+                let n = counts.entry(header.clone()).or_insert(0);
+                header_index = *n;
+                *n += 1;
+            } else {
+                header_index = 0;
+            }
+            let index_ok = |len: usize| match index {
+                Some((n, want)) if n == len => header_index == want,
+                _ => true,
+            };
+            if header == parts && index_ok(parts.len()) {
+                named_header_line.get_or_insert(i + 1);
+            }
+            if table_len > 0 && header == parts[..table_len] && index_ok(table_len) {
+                table_line.get_or_insert(i + 1);
+            }
+            continue;
+        }
+        if line.starts_with('#') {
             continue;
         }
         let Some(eq) = line.find('=') else { continue };
-        if line[..eq].trim().trim_matches('"') == key {
-            if in_table {
-                return Some(i + 1);
-            }
-            first_match.get_or_insert(i + 1);
+        let written = split_key(&line[..eq]);
+        if written.last() == Some(&key) {
+            loose.get_or_insert(i + 1);
+        }
+        let mut full = header.clone();
+        full.extend(written);
+        let index_ok = match index {
+            Some((n, want)) => header.len() >= n && header_index == want,
+            None => true,
+        };
+        if full == parts && index_ok {
+            return Some(i + 1);
         }
     }
-    first_match
+    named_header_line.or(table_line).or(loose)
 }
 
 /// Checks values after parsing and reports the first bad one with its line.
@@ -133,7 +369,7 @@ impl Checker<'_> {
         if value.is_finite() {
             Ok(value)
         } else {
-            Err(self.error(path, format!("value {value} is not a finite number")))
+            Err(self.error(path, format!("value {} is not a finite number", Num(value))))
         }
     }
 
@@ -143,7 +379,12 @@ impl Checker<'_> {
         if value < min || value > max {
             return Err(self.error(
                 path,
-                format!("value {value} is out of range (allowed {min} to {max})"),
+                format!(
+                    "value {} is out of range (allowed {} to {})",
+                    Num(value),
+                    Num(min),
+                    Num(max)
+                ),
             ));
         }
         Ok(value)
@@ -153,7 +394,7 @@ impl Checker<'_> {
     pub fn positive(&self, path: &str, value: f64) -> Result<f64, InputError> {
         self.finite(path, value)?;
         if value <= 0.0 {
-            return Err(self.error(path, format!("value {value} must be greater than 0")));
+            return Err(self.error(path, format!("value {} must be greater than 0", Num(value))));
         }
         Ok(value)
     }

@@ -58,6 +58,79 @@ impl fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
+#[cfg(test)]
+mod tests {
+    use super::Num;
+
+    #[test]
+    fn numbers_print_short() {
+        assert_eq!(Num(1e300).to_string(), "1e300");
+        assert_eq!(Num(-1.5e-9).to_string(), "-1.5e-9");
+        assert_eq!(Num(0.019).to_string(), "0.019");
+        assert_eq!(Num(50.0).to_string(), "50");
+        assert_eq!(Num(0.1 + 0.2).to_string(), "0.3");
+        assert_eq!(Num(31.310000000000002).to_string(), "31.31");
+        assert_eq!(Num(f64::NAN).to_string(), "nan");
+        assert_eq!(Num(f64::NEG_INFINITY).to_string(), "-inf");
+        assert_eq!(Num(f64::MAX).to_string(), "1.79769313e308");
+        assert_eq!(Num(123456789.0).to_string(), "1.23456789e8");
+        assert_eq!(super::Approx(25.1632434).to_string(), "25.2");
+        assert_eq!(super::Approx(0.00472012179).to_string(), "0.00472");
+        assert_eq!(super::Approx(25386.0958).to_string(), "25400");
+    }
+}
+
+/// A number as a message shows it: short and unambiguous. Finite values between 1e-5 and
+/// 1e7 in magnitude print as Rust prints them (shortest round trip) when that is at most
+/// 12 characters, else rounded to 9 significant digits; larger and smaller ones print in
+/// exponent form (`1e300`, not 301 digits); non-finite ones as TOML spells them (`nan`,
+/// `inf`, `-inf`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        if v.is_nan() {
+            return f.write_str("nan");
+        }
+        if v.is_infinite() {
+            return f.write_str(if v > 0.0 { "inf" } else { "-inf" });
+        }
+        if v == 0.0 {
+            return f.write_str("0");
+        }
+        let a = v.abs();
+        let plain = v.to_string();
+        if (1e-5..1e7).contains(&a) && plain.len() <= 12 {
+            return f.write_str(&plain);
+        }
+        // Round to 9 significant digits, then print that value's shortest form.
+        let rounded: f64 = format!("{v:.8e}").parse().unwrap_or(v);
+        if (1e-5..1e7).contains(&a) {
+            write!(f, "{rounded}")
+        } else {
+            write!(f, "{rounded:e}")
+        }
+    }
+}
+
+/// A derived quantity as a message shows it: 3 significant digits (`25.2`, `0.00472`,
+/// `1.62e4`), for values the program computed rather than the user wrote.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Approx(pub f64);
+
+impl fmt::Display for Approx {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        if !v.is_finite() {
+            return Num(v).fmt(f);
+        }
+        let rounded: f64 = format!("{v:.2e}").parse().unwrap_or(v);
+        Num(rounded).fmt(f)
+    }
+}
+
 /// Any error of the library.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {

@@ -330,3 +330,303 @@ fn design_optimal_json_has_every_channel() {
     let (code, _, _) = washout(&["design", "classical"]);
     assert_eq!(code, 2);
 }
+
+/// `args` exit 2 and stderr holds every needle and no parser token or value taken for a
+/// field.
+fn expect_named(args: &[&str], needles: &[&str]) -> String {
+    let (code, _, err) = washout(args);
+    assert_eq!(code, 2, "{args:?}: exit {code}, stderr {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: stderr lacks `{n}`: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!err.contains("field `=`"), "{err}");
+    assert!(err.len() < 1500, "message too long: {err}");
+    err
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap() + 1
+}
+
+#[test]
+fn arrays_of_the_wrong_length_name_file_line_and_field() {
+    let dir = temp_dir("arrays");
+    let out = dir.join("out").display().to_string();
+    let rig = include_str!("../platforms/default.toml");
+    // Too long and too short.
+    for (name, head) in [
+        ("head4.toml", "pilot_head_m = [0.0, 0.0, -0.9, 1.0]"),
+        ("head2.toml", "pilot_head_m = [0.0, -0.9]"),
+    ] {
+        let text = rig.replace("pilot_head_m = [0.0, 0.0, -0.9]", head);
+        let f = write(&dir, name, &text);
+        let at = format!("{name}:{}", line_of(&text, "pilot_head_m"));
+        expect_named(
+            &["run", "throttle-step", "--platform", &f, "--out", &out],
+            &[&at, "field `pilot_head_m`", "exactly 3"],
+        );
+    }
+    // Joints: a fourth coordinate, and a seventh joint.
+    let joints = "name = \"j\"\nleg_min_m = 0.70986\nleg_max_m = 0.99336\nleg_max_speed_mps = 0.5\nbase_joint_max_angle_deg = 60.0\ntop_joint_max_angle_deg = 25.0\nneutral_height_m = 0.660493\npilot_head_m = [0.0, 0.0, -0.9]\n[joints]\nbase_joints_m = [\n  [0.6, -0.4, 0.0],\n  [0.6, 0.4, 0.0],\n  [0.0, 0.75, 0.0, 9.0],\n  [-0.6, 0.4, 0.0],\n  [-0.6, -0.4, 0.0],\n  [0.0, -0.75, 0.0],\n]\ntop_joints_m = [[0.5, -0.1, 0.0], [0.5, 0.1, 0.0], [-0.1, 0.5, 0.0], [-0.4, 0.4, 0.0], [-0.4, -0.4, 0.0], [-0.1, -0.5, 0.0], [0.0, 0.0, 0.0]]\n";
+    let f = write(&dir, "joints.toml", joints);
+    expect_named(
+        &["run", "throttle-step", "--platform", &f, "--out", &out],
+        &[
+            "joints.toml:13",
+            "field `joints.base_joints_m`",
+            "exactly 3",
+        ],
+    );
+    let fixed = joints.replace("0.75, 0.0, 9.0]", "0.75, 0.0]");
+    let f = write(&dir, "joints7.toml", &fixed);
+    expect_named(
+        &["run", "throttle-step", "--platform", &f, "--out", &out],
+        &[
+            "joints7.toml:18",
+            "field `joints.top_joints_m`",
+            "exactly 6 rows",
+        ],
+    );
+    // A CL table row with a third number; a pilot position with a fourth.
+    let ac = include_str!("../aircraft/c172.toml");
+    let text = ac.replace("[0.14, 0.97],", "[0.14, 0.97, 0.5],");
+    let f = write(&dir, "cl.toml", &text);
+    expect_named(
+        &["run", "throttle-step", "--aircraft", &f, "--out", &out],
+        &[
+            &format!("cl.toml:{}", line_of(&text, "[0.14, 0.97, 0.5]")),
+            "field `aero.lift_alpha_table`",
+        ],
+    );
+    let text = ac.replace(
+        "pilot_position_m = [0.10, 0.0, -0.29]",
+        "pilot_position_m = [0.10, 0.0, -0.29, 0.0]",
+    );
+    let f = write(&dir, "pilot.toml", &text);
+    expect_named(
+        &["run", "throttle-step", "--aircraft", &f, "--out", &out],
+        &[
+            &format!("pilot.toml:{}", line_of(&text, "pilot_position_m")),
+            "geometry.pilot_position_m",
+        ],
+    );
+}
+
+#[test]
+fn diverging_aircraft_values_are_refused_with_a_physical_range() {
+    let dir = temp_dir("physical");
+    let out = dir.join("out").display().to_string();
+    let ac = include_str!("../aircraft/c172.toml");
+    for (name, from, to, field, hint) in [
+        (
+            "iyy.toml",
+            "iyy_kgm2 = 1824.9",
+            "iyy_kgm2 = 0.019",
+            "mass.iyy_kgm2",
+            "radius of gyration",
+        ),
+        (
+            "mass.toml",
+            "mass_kg = 852.8",
+            "mass_kg = 1.0",
+            "mass.mass_kg",
+            "wing loading",
+        ),
+        (
+            "clp.toml",
+            "roll_p_per_rad = -0.484",
+            "roll_p_per_rad = 100",
+            "aero.roll_p_per_rad",
+            "allowed -2 to 0",
+        ),
+        (
+            "prop.toml",
+            "inertia_kgm2 = 2.264",
+            "inertia_kgm2 = 1e-9",
+            "propeller.inertia_kgm2",
+            "allowed 0.1 to 500",
+        ),
+    ] {
+        let text = ac.replace(from, to);
+        assert_ne!(text, ac, "{from}");
+        let f = write(&dir, name, &text);
+        let at = format!("{name}:{}", line_of(&text, to));
+        expect_named(
+            &["run", "throttle-step", "--aircraft", &f, "--out", &out],
+            &[&at, &format!("field `{field}`"), hint],
+        );
+    }
+}
+
+#[test]
+fn toml_errors_name_the_real_key_and_table() {
+    let dir = temp_dir("keys");
+    let out = dir.join("out").display().to_string();
+    // Syntax error in a value: the key on that line, in its table.
+    let f = write(
+        &dir,
+        "syntax.toml",
+        "name = \"s\"\nduration_s = 2.0\n[trim]\nairspeed_mps = = 50.0\naltitude_m = 1000.0\n",
+    );
+    expect_named(
+        &["run", &f, "--out", &out],
+        &["syntax.toml:4", "field `trim.airspeed_mps`"],
+    );
+    // Wrong type: the key, not the value.
+    let f = write(
+        &dir,
+        "type.toml",
+        "algorithm = \"classical\"\n[classical.x]\nhp_wn_radps = \"fast\"\n",
+    );
+    let err = expect_named(
+        &["run", "throttle-step", "--cueing", &f, "--out", &out],
+        &["type.toml:3", "field `classical.x.hp_wn_radps`"],
+    );
+    assert!(!err.contains("field `fast`"), "{err}");
+    let rig = include_str!("../platforms/default.toml")
+        .replace("leg_min_m = 0.70986", "leg_min_m = [2.0]");
+    let f = write(&dir, "rigtype.toml", &rig);
+    let err = expect_named(
+        &["run", "throttle-step", "--platform", &f, "--out", &out],
+        &[
+            &format!("rigtype.toml:{}", line_of(&rig, "leg_min_m")),
+            "field `leg_min_m`",
+        ],
+    );
+    assert!(!err.contains("field `2.0`"), "{err}");
+    // Unknown field inside a table: table and key.
+    let f = write(&dir, "unk.toml", &format!("{SCENARIO_OK}knots = 3\n"));
+    expect_named(
+        &["run", &f, "--out", &out],
+        &["unk.toml:6", "field `trim.knots`"],
+    );
+    // Numbers are printed short.
+    let f = write(
+        &dir,
+        "big.toml",
+        "name = \"s\"\nduration_s = 2.0\n[trim]\nairspeed_mps = 50.0\naltitude_m = 1e300\n",
+    );
+    let err = expect_named(
+        &["run", &f, "--out", &out],
+        &["big.toml:5", "1e300", "trim.altitude_m"],
+    );
+    assert!(!err.contains("000000000000"), "{err}");
+    // A neutral pose outside the workspace names the field and line that decide it.
+    let rig = include_str!("../platforms/default.toml")
+        .replace("neutral_height_m = 0.660493", "neutral_height_m = 0.35");
+    let f = write(&dir, "neutral.toml", &rig);
+    expect_named(
+        &["run", "throttle-step", "--platform", &f, "--out", &out],
+        &[
+            &format!("neutral.toml:{}", line_of(&rig, "neutral_height_m")),
+            "field `neutral_height_m`",
+            "neutral pose",
+        ],
+    );
+}
+
+#[test]
+fn trim_failures_name_the_scenario_line_and_the_cause() {
+    let dir = temp_dir("trim");
+    let out = dir.join("out").display().to_string();
+    let scenario = |v: f64| {
+        format!(
+            "name = \"s\"\nduration_s = 2.0\n[trim]\nairspeed_mps = {v:?}\naltitude_m = 1000.0\n"
+        )
+    };
+    let f = write(&dir, "slow.toml", &scenario(15.0));
+    let err = expect_named(
+        &["run", &f, "--out", &out],
+        &["slow.toml:4", "trim.airspeed_mps", "below the stall speed"],
+    );
+    assert!(!err.contains("Jacobian"), "{err}");
+    let f = write(&dir, "fast.toml", &scenario(90.0));
+    let err = expect_named(
+        &["run", &f, "--out", &out],
+        &[
+            "fast.toml:4",
+            "above the maximum level speed",
+            "engine cannot hold it",
+            "about",
+        ],
+    );
+    assert!(
+        !err.contains("Jacobian") && !err.contains("needs throttle"),
+        "{err}"
+    );
+    // The elevator at its limit names the aircraft file's [controls] field.
+    let ac = include_str!("../aircraft/c172.toml")
+        .replace("elevator_max_up_deg = 28.0", "elevator_max_up_deg = 0.2");
+    let af = write(&dir, "stiff.toml", &ac);
+    let f = write(&dir, "ok.toml", &scenario(30.0));
+    expect_named(
+        &["run", &f, "--aircraft", &af, "--out", &out],
+        &[
+            "ok.toml:4",
+            "elevator",
+            "at its limit",
+            &format!("stiff.toml:{}", line_of(&ac, "elevator_max_up_deg")),
+            "controls.elevator_max_up_deg",
+        ],
+    );
+}
+
+#[test]
+fn recordings_with_absurd_times_and_tiny_log_rates_are_refused() {
+    let dir = temp_dir("times");
+    let out = dir.join("out").display().to_string();
+    let header = "t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n";
+    let f = write(
+        &dir,
+        "ms.csv",
+        &format!("{header}0,0,0,-9.8,0,0,0\n100000,0,0,-9.8,0,0,0\n"),
+    );
+    expect_named(
+        &["cue", "--input", &f, "--out", &out],
+        &["ms.csv:3", "t_s", "milliseconds"],
+    );
+    let f = write(
+        &dir,
+        "huge.csv",
+        &format!("{header}0,0,0,-9.8,0,0,0\n1e300,0,0,-9.8,0,0,0\n"),
+    );
+    expect_named(
+        &["cue", "--input", &f, "--out", &out],
+        &["huge.csv:3", "t_s", "1e300"],
+    );
+    for rate in ["1e-300", "1e-9"] {
+        expect_named(
+            &["run", "throttle-step", "--log-rate", rate, "--out", &out],
+            &["--log-rate", rate],
+        );
+    }
+    // Cueing limits have physical upper bounds.
+    expect_named(
+        &[
+            "run",
+            "throttle-step",
+            "--cueing",
+            "classical:specific_force_limit_mps2=1e308",
+            "--out",
+            &out,
+        ],
+        &["specific_force_limit_mps2", "1e308"],
+    );
+}
+
+#[test]
+fn times_are_printed_at_the_log_step() {
+    let dir = temp_dir("clean");
+    let out = dir.join("out");
+    let (code, _, err) = washout(&["run", "throttle-step", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(out.join("classical.csv")).unwrap();
+    for (k, line) in csv.lines().skip(1).enumerate() {
+        let t = line.split(',').next().unwrap();
+        let expected = format!("{:?}", k as f64 / 100.0);
+        assert_eq!(t, expected, "row {k}");
+    }
+    let json = std::fs::read_to_string(out.join("run.json")).unwrap();
+    assert!(json.contains("\"t_s\": 40.001"), "{json}");
+}

@@ -3,7 +3,7 @@
 //! fields are an error. Angles in the file are in degrees only where the name ends in `_deg`.
 
 use crate::config::Source;
-use crate::error::InputError;
+use crate::error::{Approx, InputError, Num};
 use crate::table::Table1;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -13,6 +13,74 @@ pub const BUILT_IN: &[(&str, &str)] = &[
     ("c172", include_str!("../../aircraft/c172.toml")),
     ("navion", include_str!("../../aircraft/navion.toml")),
 ];
+
+/// Lowest wing loading m·g/S accepted (N/m²): below hang gliders.
+pub const MIN_WING_LOADING_NPM2: f64 = 50.0;
+/// Highest wing loading m·g/S accepted (N/m²): above airliners at maximum weight.
+pub const MAX_WING_LOADING_NPM2: f64 = 10_000.0;
+/// Smallest radius of gyration √(I/m) about any axis, as a fraction of the wing span.
+pub const MIN_GYRATION_PER_SPAN: f64 = 0.04;
+/// Largest radius of gyration √(I/m) about any axis, as a fraction of the wing span.
+pub const MAX_GYRATION_PER_SPAN: f64 = 0.5;
+/// Smallest rotating inertia of propeller and engine accepted (kg·m²): below it the
+/// propeller-speed equation is too stiff for the simulation step.
+pub const MIN_PROPELLER_INERTIA_KGM2: f64 = 0.1;
+/// Largest rotating inertia of propeller and engine accepted (kg·m²).
+pub const MAX_PROPELLER_INERTIA_KGM2: f64 = 500.0;
+
+/// Each aerodynamic derivative with its physical range (name in `[aero]`, value, min, max).
+/// Damping derivatives (Cl_p, Cm_q, Cn_r) must be negative, static stability (Cm_α < 0,
+/// Cn_β > 0) is required: outside these the model diverges in trimmed flight.
+fn aero_ranges(a: &AeroCoefficients) -> [(&'static str, f64, f64, f64); 23] {
+    [
+        ("lift_elevator_per_rad", a.lift_elevator_per_rad, -2.0, 2.0),
+        ("lift_q_per_rad", a.lift_q_per_rad, -20.0, 20.0),
+        (
+            "lift_alpha_dot_per_rad",
+            a.lift_alpha_dot_per_rad,
+            -20.0,
+            20.0,
+        ),
+        ("drag_beta_per_rad", a.drag_beta_per_rad, 0.0, 2.0),
+        ("side_beta_per_rad", a.side_beta_per_rad, -5.0, 1.0),
+        ("side_rudder_per_rad", a.side_rudder_per_rad, -2.0, 2.0),
+        ("side_p_per_rad", a.side_p_per_rad, -2.0, 2.0),
+        ("side_r_per_rad", a.side_r_per_rad, -2.0, 2.0),
+        ("roll_beta_per_rad", a.roll_beta_per_rad, -1.0, 0.5),
+        ("roll_p_per_rad", a.roll_p_per_rad, -2.0, 0.0),
+        ("roll_r_per_rad", a.roll_r_per_rad, -1.0, 1.0),
+        ("roll_aileron_per_rad", a.roll_aileron_per_rad, -1.0, 1.0),
+        ("roll_rudder_per_rad", a.roll_rudder_per_rad, -1.0, 1.0),
+        ("pitch_zero_lift", a.pitch_zero_lift, -1.0, 1.0),
+        ("pitch_alpha_per_rad", a.pitch_alpha_per_rad, -10.0, 0.0),
+        ("pitch_q_per_rad", a.pitch_q_per_rad, -100.0, 0.0),
+        (
+            "pitch_alpha_dot_per_rad",
+            a.pitch_alpha_dot_per_rad,
+            -50.0,
+            10.0,
+        ),
+        (
+            "pitch_elevator_per_rad",
+            a.pitch_elevator_per_rad,
+            -5.0,
+            5.0,
+        ),
+        ("yaw_beta_per_rad", a.yaw_beta_per_rad, 0.0, 2.0),
+        ("yaw_p_per_rad", a.yaw_p_per_rad, -1.0, 1.0),
+        ("yaw_r_per_rad", a.yaw_r_per_rad, -2.0, 0.0),
+        ("yaw_aileron_per_rad", a.yaw_aileron_per_rad, -1.0, 1.0),
+        ("yaw_rudder_per_rad", a.yaw_rudder_per_rad, -1.0, 1.0),
+    ]
+}
+
+/// A table of `[x, y]` rows, each exactly two numbers (a row with a third number is an
+/// error at its line, not dropped).
+fn table_rows<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Table1, D::Error> {
+    let rows = Vec::<crate::config::Exact<2>>::deserialize(d)?;
+    Table1::try_from(rows.into_iter().map(|r| r.0).collect::<Vec<_>>())
+        .map_err(serde::de::Error::custom)
+}
 
 /// One aircraft data file (`aircraft/*.toml`) as written, before conversion to SI.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -65,6 +133,7 @@ pub struct GeometryFile {
     /// Mean aerodynamic chord c̄ (m).
     pub mean_chord_m: f64,
     /// Pilot's head relative to the centre of gravity, body axes (x fwd, y right, z down), m.
+    #[serde(deserialize_with = "crate::config::exact_array")]
     pub pilot_position_m: [f64; 3],
 }
 
@@ -78,6 +147,7 @@ pub struct GeometryFile {
 #[serde(deny_unknown_fields)]
 pub struct AeroCoefficients {
     /// Lift coefficient vs angle of attack, rows `[alpha_rad, CL]`; the stall is in the table.
+    #[serde(deserialize_with = "table_rows")]
     pub lift_alpha_table: Table1,
     /// Lift due to elevator CL_δe (1/rad).
     pub lift_elevator_per_rad: f64,
@@ -170,8 +240,10 @@ pub struct PropellerFile {
     /// Rotating inertia of propeller and engine (kg·m²).
     pub inertia_kgm2: f64,
     /// Thrust coefficient C_T vs advance ratio J, rows `[J, C_T]`.
+    #[serde(deserialize_with = "table_rows")]
     pub thrust_coefficient_table: Table1,
     /// Power coefficient C_P vs advance ratio J, rows `[J, C_P]`.
+    #[serde(deserialize_with = "table_rows")]
     pub power_coefficient_table: Table1,
 }
 
@@ -196,6 +268,8 @@ pub struct AircraftModel {
     pub name: String,
     /// Where the model came from (a file path or `built-in aircraft NAME`), for messages.
     source_name: String,
+    /// The file's text, for the line of a field in messages.
+    source_text: std::sync::Arc<str>,
     file: AircraftFile,
     mass_kg: f64,
     inertia_kgm2: Matrix3<f64>,
@@ -254,6 +328,11 @@ impl AircraftModel {
         &self.source_name
     }
 
+    /// Line of the dotted field `path` (`controls.elevator_max_down_deg`) in the file.
+    pub fn line_of(&self, path: &str) -> Option<usize> {
+        crate::config::find_key_line(&self.source_text, path)
+    }
+
     /// Load a built-in aircraft by name, or a file by path.
     pub fn load(name_or_path: &str) -> Result<Self, InputError> {
         let (name, text) = crate::config::read_named(BUILT_IN, name_or_path, "aircraft")?;
@@ -274,39 +353,74 @@ impl AircraftModel {
             return Err(c.error("mass.ixz_kgm2", "inertia matrix is not positive definite"));
         }
         let g = &file.geometry;
-        c.positive("geometry.wing_area_m2", g.wing_area_m2)?;
-        c.positive("geometry.wing_span_m", g.wing_span_m)?;
-        c.positive("geometry.mean_chord_m", g.mean_chord_m)?;
+        c.range("geometry.wing_area_m2", g.wing_area_m2, 1.0, 1000.0)?;
+        c.range("geometry.wing_span_m", g.wing_span_m, 1.0, 100.0)?;
+        c.range("geometry.mean_chord_m", g.mean_chord_m, 0.1, 20.0)?;
         for v in g.pilot_position_m {
             c.range("geometry.pilot_position_m", v, -20.0, 20.0)?;
         }
-        let a = &file.aero;
-        for (name, v) in [
-            ("lift_elevator_per_rad", a.lift_elevator_per_rad),
-            ("lift_q_per_rad", a.lift_q_per_rad),
-            ("lift_alpha_dot_per_rad", a.lift_alpha_dot_per_rad),
-            ("drag_beta_per_rad", a.drag_beta_per_rad),
-            ("side_beta_per_rad", a.side_beta_per_rad),
-            ("side_rudder_per_rad", a.side_rudder_per_rad),
-            ("side_p_per_rad", a.side_p_per_rad),
-            ("side_r_per_rad", a.side_r_per_rad),
-            ("roll_beta_per_rad", a.roll_beta_per_rad),
-            ("roll_p_per_rad", a.roll_p_per_rad),
-            ("roll_r_per_rad", a.roll_r_per_rad),
-            ("roll_aileron_per_rad", a.roll_aileron_per_rad),
-            ("roll_rudder_per_rad", a.roll_rudder_per_rad),
-            ("pitch_zero_lift", a.pitch_zero_lift),
-            ("pitch_alpha_per_rad", a.pitch_alpha_per_rad),
-            ("pitch_q_per_rad", a.pitch_q_per_rad),
-            ("pitch_alpha_dot_per_rad", a.pitch_alpha_dot_per_rad),
-            ("pitch_elevator_per_rad", a.pitch_elevator_per_rad),
-            ("yaw_beta_per_rad", a.yaw_beta_per_rad),
-            ("yaw_p_per_rad", a.yaw_p_per_rad),
-            ("yaw_r_per_rad", a.yaw_r_per_rad),
-            ("yaw_aileron_per_rad", a.yaw_aileron_per_rad),
-            ("yaw_rudder_per_rad", a.yaw_rudder_per_rad),
+        // Wing loading m·g/S: from hang gliders (~50 N/m²) to airliners (~10 000 N/m²).
+        let wing_loading = m.mass_kg * 9.80665 / g.wing_area_m2;
+        if !(MIN_WING_LOADING_NPM2..=MAX_WING_LOADING_NPM2).contains(&wing_loading) {
+            return Err(c.error(
+                "mass.mass_kg",
+                format!(
+                    "mass {} kg on {} m² of wing is a wing loading of {} N/m²; aircraft lie \
+                     within {}…{} N/m² (c172: 520)",
+                    Num(m.mass_kg),
+                    Num(g.wing_area_m2),
+                    Approx(wing_loading),
+                    MIN_WING_LOADING_NPM2,
+                    MAX_WING_LOADING_NPM2
+                ),
+            ));
+        }
+        // Radius of gyration √(I/m) about each axis: a fraction of the span (c172: 0.11,
+        // 0.13, 0.16); far outside, the rotational modes are absurdly fast or slow.
+        for (key, inertia) in [
+            ("mass.ixx_kgm2", m.ixx_kgm2),
+            ("mass.iyy_kgm2", m.iyy_kgm2),
+            ("mass.izz_kgm2", m.izz_kgm2),
         ] {
-            c.range(&format!("aero.{name}"), v, -100.0, 100.0)?;
+            let k = (inertia / m.mass_kg).sqrt();
+            let (lo, hi) = (
+                MIN_GYRATION_PER_SPAN * g.wing_span_m,
+                MAX_GYRATION_PER_SPAN * g.wing_span_m,
+            );
+            if !(lo..=hi).contains(&k) {
+                return Err(c.error(
+                    key,
+                    format!(
+                        "inertia {} kg·m² with mass {} kg is a radius of gyration √(I/m) of {} m; \
+                         an aircraft of {} m span has {}…{} m ({}…{} of the span), i.e. \
+                         {}…{} kg·m²",
+                        Num(inertia),
+                        Num(m.mass_kg),
+                        Approx(k),
+                        Num(g.wing_span_m),
+                        Approx(lo),
+                        Approx(hi),
+                        MIN_GYRATION_PER_SPAN,
+                        MAX_GYRATION_PER_SPAN,
+                        Approx(m.mass_kg * lo * lo),
+                        Approx(m.mass_kg * hi * hi)
+                    ),
+                ));
+            }
+        }
+        if g.mean_chord_m > g.wing_span_m {
+            return Err(c.error(
+                "geometry.mean_chord_m",
+                format!(
+                    "mean chord {} m is longer than the span {} m",
+                    Num(g.mean_chord_m),
+                    Num(g.wing_span_m)
+                ),
+            ));
+        }
+        let a = &file.aero;
+        for (name, v, lo, hi) in aero_ranges(a) {
+            c.range(&format!("aero.{name}"), v, lo, hi)?;
         }
         c.range("aero.drag_zero_lift", a.drag_zero_lift, 0.0, 1.0)?;
         c.range("aero.drag_induced_factor", a.drag_induced_factor, 0.0, 1.0)?;
@@ -333,7 +447,17 @@ impl AircraftModel {
         c.range("controls.rudder_max_deg", k.rudder_max_deg, 0.0, 60.0)?;
         let e = &file.engine;
         c.positive("engine.max_power_w", e.max_power_w)?;
-        c.positive("engine.rated_rpm", e.rated_rpm)?;
+        c.range("engine.rated_rpm", e.rated_rpm, 500.0, 20_000.0)?;
+        c.range("engine.max_power_w", e.max_power_w / m.mass_kg, 1.0, 2000.0)
+            .map_err(|mut err| {
+                err.message = format!(
+                    "{} W for {} kg is {} W/kg; aircraft lie within 1…2000 W/kg (c172: 140)",
+                    Num(e.max_power_w),
+                    Num(m.mass_kg),
+                    Approx(e.max_power_w / m.mass_kg)
+                );
+                err
+            })?;
         c.range(
             "engine.idle_torque_fraction",
             e.idle_torque_fraction,
@@ -348,7 +472,13 @@ impl AircraftModel {
         )?;
         let p = &file.propeller;
         c.positive("propeller.diameter_m", p.diameter_m)?;
-        c.positive("propeller.inertia_kgm2", p.inertia_kgm2)?;
+        c.range("propeller.diameter_m", p.diameter_m, 0.3, 6.0)?;
+        c.range(
+            "propeller.inertia_kgm2",
+            p.inertia_kgm2,
+            MIN_PROPELLER_INERTIA_KGM2,
+            MAX_PROPELLER_INERTIA_KGM2,
+        )?;
 
         let inertia = Matrix3::new(
             m.ixx_kgm2,
@@ -367,6 +497,7 @@ impl AircraftModel {
         Ok(AircraftModel {
             name: file.name.clone(),
             source_name: source.name.clone(),
+            source_text: source.text.into(),
             mass_kg: m.mass_kg,
             inertia_kgm2: inertia,
             inertia_inv,
@@ -398,7 +529,7 @@ mod tests {
     fn unknown_field_is_named() {
         let text = BUILT_IN[0].1.replace("mass_kg", "mass_lb");
         let err = AircraftModel::from_toml(&Source::new("x.toml", &text)).unwrap_err();
-        assert_eq!(err.field.as_deref(), Some("mass_lb"));
+        assert_eq!(err.field.as_deref(), Some("mass.mass_lb"));
         assert!(err.line.is_some());
     }
 }

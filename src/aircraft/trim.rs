@@ -7,6 +7,7 @@ use super::atmosphere::{density_kgpm3, geopotential_altitude_m};
 use super::dynamics::{Aircraft, AircraftState, Controls};
 use super::model::AircraftModel;
 use super::propulsion::commanded_power_w;
+use crate::error::{Approx, InputError, Num};
 use nalgebra::{Matrix4, UnitQuaternion, Vector3, Vector4};
 
 /// A trimmed start: the state and the controls that hold it.
@@ -62,64 +63,151 @@ fn residual(
     Vector4::new(r[0], r[1], r[2], r[3] * 0.1)
 }
 
-/// Why no steady level flight exists at the requested airspeed and altitude.
+/// Why no steady level flight exists at the requested airspeed and altitude. Each says the
+/// physical cause; [`TrimError::blame`] turns it into bad input naming the scenario (or
+/// argument) or, when the aircraft is at fault, the aircraft file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrimError {
-    /// Newton's method met a singular Jacobian.
-    #[error("trim Jacobian is singular")]
-    SingularJacobian,
-    /// Newton's iterate became non-finite.
-    #[error("trim diverged")]
-    Diverged,
-    /// No convergence within the iteration limit.
-    #[error("no steady level flight found at {airspeed_mps} m/s and {altitude_m} m")]
-    NoSolution {
-        /// Requested airspeed (m/s).
-        airspeed_mps: f64,
-        /// Requested altitude (m).
-        altitude_m: f64,
-    },
-    /// The engine cannot hold (or must fall below idle for) this speed.
-    #[error(
-        "level flight at {airspeed_mps} m/s and {altitude_m} m needs throttle {throttle:.3} (outside 0…1)"
-    )]
-    Throttle {
-        /// Requested airspeed (m/s).
-        airspeed_mps: f64,
-        /// Requested altitude (m).
-        altitude_m: f64,
-        /// The throttle level flight would need.
-        throttle: f64,
-    },
-    /// The elevator cannot trim this speed.
-    #[error("level flight at {airspeed_mps} m/s needs elevator {elevator:.3} (outside −1…1)")]
-    Elevator {
-        /// Requested airspeed (m/s).
-        airspeed_mps: f64,
-        /// The elevator level flight would need.
-        elevator: f64,
-    },
     /// Below the stall speed.
-    #[error("{airspeed_mps} m/s is below the stall speed at {altitude_m} m")]
+    #[error(
+        "{} m/s is below the stall speed at {} m (about {} m/s for this aircraft: lift \
+         cannot carry its weight)",
+        Num(*airspeed_mps), Num(*altitude_m), Approx(*stall_mps)
+    )]
     BelowStall {
         /// Requested airspeed (m/s).
         airspeed_mps: f64,
         /// Requested altitude (m).
         altitude_m: f64,
+        /// Stall speed at that altitude, 1 g, power off (m/s).
+        stall_mps: f64,
+    },
+    /// Above the maximum level speed at that altitude: the engine cannot hold it.
+    #[error(
+        "{} m/s is above the maximum level speed at {} m: the engine cannot hold it{}{}",
+        Num(*airspeed_mps), Num(*altitude_m),
+        throttle.map(|t| format!(" (it would need throttle {:.2} of 1)", t)).unwrap_or_default(),
+        max_mps.map(|v| format!("; the maximum level speed there is about {} m/s", Approx(v)))
+            .unwrap_or_default()
+    )]
+    AboveMaxSpeed {
+        /// Requested airspeed (m/s).
+        airspeed_mps: f64,
+        /// Requested altitude (m).
+        altitude_m: f64,
+        /// The throttle level flight would need, where the solver found one.
+        throttle: Option<f64>,
+        /// The highest level speed at that altitude, where found (m/s).
+        max_mps: Option<f64>,
+    },
+    /// Level flight would need less than idle power (a descent is needed to fly this slowly
+    /// with this engine).
+    #[error(
+        "level flight at {} m/s and {} m needs less power than idle (throttle {:.2}): fly \
+         faster, or lower the aircraft's engine.idle_torque_fraction",
+        Num(*airspeed_mps), Num(*altitude_m), throttle
+    )]
+    BelowIdle {
+        /// Requested airspeed (m/s).
+        airspeed_mps: f64,
+        /// Requested altitude (m).
+        altitude_m: f64,
+        /// The throttle level flight would need (< 0).
+        throttle: f64,
+    },
+    /// The elevator is at its limit: trimming this speed needs more travel than the
+    /// aircraft file's `[controls]` gives.
+    #[error(
+        "level flight at {} m/s needs {:.2}× the elevator's full travel {} (the elevator is \
+         at its limit: the aircraft's [controls] {} = {} deg)",
+        Num(*airspeed_mps), elevator.abs(), if *elevator > 0.0 { "down" } else { "up" },
+        field, Num(*limit_deg)
+    )]
+    ControlLimit {
+        /// Requested airspeed (m/s).
+        airspeed_mps: f64,
+        /// The elevator command level flight would need (outside −1…1).
+        elevator: f64,
+        /// The aircraft file's field that limits it (`elevator_max_down_deg`).
+        field: &'static str,
+        /// Its value (deg).
+        limit_deg: f64,
+    },
+    /// No steady level flight at any airspeed: the aircraft's coefficients cannot balance.
+    #[error(
+        "no steady level flight exists at any airspeed between {} and {} m/s at {} m: the \
+         aircraft's pitching moment, lift or thrust data cannot balance (check [aero] \
+         pitch_zero_lift, pitch_alpha_per_rad, pitch_elevator_per_rad, the lift table and \
+         [propeller])",
+        Num(*from_mps), Num(*to_mps), Num(*altitude_m)
+    )]
+    NoTrim {
+        /// Lowest airspeed tried (m/s).
+        from_mps: f64,
+        /// Highest airspeed tried (m/s).
+        to_mps: f64,
+        /// Requested altitude (m).
+        altitude_m: f64,
     },
 }
 
-/// Trim `model` at `airspeed_mps` and `altitude_m`; errors say why no trim exists.
-pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Trim, TrimError> {
+impl TrimError {
+    /// True when the aircraft file is at fault (no trim at any speed), not the requested
+    /// airspeed.
+    pub fn blames_aircraft(&self) -> bool {
+        matches!(self, TrimError::NoTrim { .. })
+    }
+
+    /// As bad input: at `place` (the scenario file or an argument), its `line` and `field`
+    /// (`trim.airspeed_mps`), or — when the aircraft is at fault — the aircraft file at the
+    /// line of the field that decides it.
+    pub fn blame(
+        &self,
+        model: &AircraftModel,
+        place: &str,
+        line: Option<usize>,
+        field: &str,
+    ) -> InputError {
+        if self.blames_aircraft() {
+            return InputError::new(model.source_name(), self.to_string())
+                .at_line(model.line_of("aero.pitch_zero_lift"))
+                .field("aero");
+        }
+        let mut message = self.to_string();
+        if let TrimError::ControlLimit { field: limit, .. } = self {
+            let path = format!("controls.{limit}");
+            message += &format!(
+                "; {}{}: field `{path}`",
+                model.source_name(),
+                model
+                    .line_of(&path)
+                    .map(|l| format!(":{l}"))
+                    .unwrap_or_default()
+            );
+        }
+        InputError::new(place, message).at_line(line).field(field)
+    }
+}
+
+/// Why Newton's method gave up.
+enum Fail {
+    Singular,
+    Diverged,
+    NoConvergence,
+}
+
+/// Newton's method for `(α, elevator, throttle, propeller speed)`, unconstrained.
+fn solve(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Vector4<f64>, Fail> {
     let rated_rps = model.file().engine.rated_rpm / 60.0;
     let mut x = Vector4::new(0.05, 0.0, 0.5, 0.8 * rated_rps);
-    let mut converged = false;
     // Residual evaluation clones the model; trim runs once per run, so this is cheap enough.
     for _ in 0..100 {
         let r = residual(model, airspeed_mps, altitude_m, &x);
+        if !r.iter().all(|v| v.is_finite()) {
+            return Err(Fail::Diverged);
+        }
         if r.amax() < 1e-11 {
-            converged = true;
-            break;
+            return Ok(x);
         }
         let mut jac = Matrix4::zeros();
         let steps = [1e-7, 1e-7, 1e-7, 1e-5];
@@ -134,7 +222,7 @@ pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result
             jac.set_column(j, &col);
         }
         let Some(dx) = jac.lu().solve(&(-r)) else {
-            return Err(TrimError::SingularJacobian);
+            return Err(Fail::Singular);
         };
         // Damped step: never move α by more than 0.05 rad or a control by more than 0.2.
         let limits = [0.05, 0.2, 0.2, 5.0];
@@ -143,37 +231,212 @@ pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result
             .fold(1.0, f64::min);
         x += dx * scale;
         if !x.iter().all(|v| v.is_finite()) {
-            return Err(TrimError::Diverged);
+            return Err(Fail::Diverged);
         }
     }
-    if !converged {
-        return Err(TrimError::NoSolution {
+    Err(Fail::NoConvergence)
+}
+
+/// Stall speed at `altitude_m`, 1 g, power off: `√(2 m g / (ρ S CL_max))` (m/s).
+pub fn stall_speed_mps(model: &AircraftModel, altitude_m: f64) -> f64 {
+    let rho = density_kgpm3(geopotential_altitude_m(altitude_m));
+    let f = model.file();
+    let cl_max = f.aero.lift_alpha_table.max_y().max(1e-3);
+    (2.0 * model.mass_kg() * G0_MPS2 / (rho * f.geometry.wing_area_m2 * cl_max)).sqrt()
+}
+
+const G0_MPS2: f64 = 9.80665;
+
+/// A trim solution checked against the physical limits.
+fn check(
+    model: &AircraftModel,
+    airspeed_mps: f64,
+    altitude_m: f64,
+    x: &Vector4<f64>,
+    stall_mps: f64,
+) -> Result<(), TrimError> {
+    let (alpha, elevator, throttle, prop) = (x[0], x[1], x[2], x[3]);
+    if alpha >= model.alpha_stall_rad() || prop <= 0.0 {
+        return Err(TrimError::BelowStall {
             airspeed_mps,
             altitude_m,
+            stall_mps,
         });
     }
-    let (alpha, elevator, throttle, prop) = (x[0], x[1], x[2], x[3]);
-    if !(0.0..=1.0).contains(&throttle) {
-        return Err(TrimError::Throttle {
+    if throttle > 1.0 {
+        return Err(TrimError::AboveMaxSpeed {
+            airspeed_mps,
+            altitude_m,
+            throttle: Some(throttle),
+            max_mps: None,
+        });
+    }
+    if throttle < 0.0 {
+        return Err(TrimError::BelowIdle {
             airspeed_mps,
             altitude_m,
             throttle,
         });
     }
     if !(-1.0..=1.0).contains(&elevator) {
-        return Err(TrimError::Elevator {
-            airspeed_mps,
-            elevator,
-        });
+        return Err(control_limit(model, airspeed_mps, elevator));
     }
-    if alpha >= model.alpha_stall_rad() || prop <= 0.0 {
+    Ok(())
+}
+
+fn control_limit(model: &AircraftModel, airspeed_mps: f64, elevator: f64) -> TrimError {
+    let k = &model.file().controls;
+    let (field, limit_deg) = if elevator > 0.0 {
+        ("elevator_max_down_deg", k.elevator_max_down_deg)
+    } else {
+        ("elevator_max_up_deg", k.elevator_max_up_deg)
+    };
+    TrimError::ControlLimit {
+        airspeed_mps,
+        elevator,
+        field,
+        limit_deg,
+    }
+}
+
+/// The elevator command level flight at `airspeed_mps` needs by the pitching-moment balance
+/// alone (α from the lift table for 1 g, no thrust, elevator-lift or rate terms):
+/// `δe = −(Cm₀ + Cm_α α)/Cm_δe`, over the travel that way. `None` where the lift table
+/// cannot carry the weight or the elevator has no pitch effect.
+fn elevator_estimate(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Option<f64> {
+    let f = model.file();
+    let rho = density_kgpm3(geopotential_altitude_m(altitude_m));
+    let q = 0.5 * rho * airspeed_mps * airspeed_mps;
+    let cl_needed = model.mass_kg() * G0_MPS2 / (q * f.geometry.wing_area_m2);
+    let stall = model.alpha_stall_rad();
+    let steps = 2000;
+    let alpha = (0..=steps)
+        .map(|i| -0.5 + (stall + 0.5) * i as f64 / steps as f64)
+        .find(|&a| f.aero.lift_alpha_table.eval(a) >= cl_needed)?;
+    let a = &f.aero;
+    if a.pitch_elevator_per_rad.abs() < 1e-9 {
+        return None;
+    }
+    let deflection_rad =
+        -(a.pitch_zero_lift + a.pitch_alpha_per_rad * alpha) / a.pitch_elevator_per_rad;
+    let limits = model.control_limits_rad();
+    let travel = if deflection_rad >= 0.0 {
+        limits.elevator_down_rad
+    } else {
+        limits.elevator_up_rad
+    };
+    Some(if travel > 0.0 {
+        deflection_rad / travel
+    } else if deflection_rad == 0.0 {
+        0.0
+    } else {
+        deflection_rad.signum() * f64::INFINITY
+    })
+}
+
+/// Whether level flight at `v` exists within every limit.
+fn feasible(model: &AircraftModel, v: f64, altitude_m: f64, stall_mps: f64) -> bool {
+    solve(model, v, altitude_m).is_ok_and(|x| check(model, v, altitude_m, &x, stall_mps).is_ok())
+}
+
+/// Trim `model` at `airspeed_mps` and `altitude_m`; errors say the physical cause.
+pub fn trim(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Trim, TrimError> {
+    let stall_mps = stall_speed_mps(model, altitude_m);
+    if airspeed_mps < stall_mps {
         return Err(TrimError::BelowStall {
             airspeed_mps,
             altitude_m,
+            stall_mps,
         });
     }
-    Ok(Trim {
-        state: state_for(model, airspeed_mps, altitude_m, &x),
-        controls: controls_for(&x),
-    })
+    let failure = match solve(model, airspeed_mps, altitude_m) {
+        Ok(x) => match check(model, airspeed_mps, altitude_m, &x, stall_mps) {
+            Ok(()) => {
+                return Ok(Trim {
+                    state: state_for(model, airspeed_mps, altitude_m, &x),
+                    controls: controls_for(&x),
+                });
+            }
+            Err(e) => Some(e),
+        },
+        Err(Fail::Singular | Fail::Diverged | Fail::NoConvergence) => None,
+    };
+    Err(diagnose(
+        model,
+        airspeed_mps,
+        altitude_m,
+        stall_mps,
+        failure,
+    ))
+}
+
+/// The real cause of a failed trim: compare with a slow speed that should trim (1.3 × the
+/// stall speed); if it does, the requested speed is beyond the maximum level speed (found by
+/// bisection) unless the solver already named another limit; if it does not, the aircraft
+/// cannot trim at all.
+fn diagnose(
+    model: &AircraftModel,
+    airspeed_mps: f64,
+    altitude_m: f64,
+    stall_mps: f64,
+    failure: Option<TrimError>,
+) -> TrimError {
+    if let Some(e @ (TrimError::BelowIdle { .. } | TrimError::ControlLimit { .. })) = failure {
+        return e;
+    }
+    if let Some(e @ TrimError::BelowStall { .. }) = failure {
+        return e;
+    }
+    if let Some(elevator) = elevator_estimate(model, airspeed_mps, altitude_m)
+        && elevator.abs() > 1.0
+    {
+        return control_limit(model, airspeed_mps, elevator);
+    }
+    let slow = (1.3 * stall_mps).min(airspeed_mps);
+    if !feasible(model, slow, altitude_m, stall_mps) {
+        // Slightly faster starts help an aircraft with a high stall margin.
+        let faster = (1.6 * stall_mps).min(airspeed_mps);
+        if !feasible(model, faster, altitude_m, stall_mps) {
+            return failure.unwrap_or(TrimError::NoTrim {
+                from_mps: slow,
+                to_mps: airspeed_mps,
+                altitude_m,
+            });
+        }
+        return above_max(model, airspeed_mps, altitude_m, stall_mps, faster, failure);
+    }
+    above_max(model, airspeed_mps, altitude_m, stall_mps, slow, failure)
+}
+
+/// The speed is above the highest feasible level speed: find it by bisection from `lo`.
+fn above_max(
+    model: &AircraftModel,
+    airspeed_mps: f64,
+    altitude_m: f64,
+    stall_mps: f64,
+    lo: f64,
+    failure: Option<TrimError>,
+) -> TrimError {
+    let (mut lo, mut hi) = (lo, airspeed_mps);
+    for _ in 0..30 {
+        if hi - lo < 0.05 {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        if feasible(model, mid, altitude_m, stall_mps) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let throttle = match failure {
+        Some(TrimError::AboveMaxSpeed { throttle, .. }) => throttle,
+        _ => None,
+    };
+    TrimError::AboveMaxSpeed {
+        airspeed_mps,
+        altitude_m,
+        throttle,
+        max_mps: Some((lo * 10.0).floor() / 10.0),
+    }
 }

@@ -305,6 +305,20 @@ impl<const N: usize> Classical<N> {
         )
     }
 
+    /// Euler-angle rates of the body rates `w_s` at the last commanded attitude. The
+    /// commanded pitch (before the workspace limiter) can pass ±90° under extreme input;
+    /// there `T_s` is singular and turned any roll or yaw rate into an unbounded yaw rate
+    /// that did not wash out. The conversion uses the pitch clamped to ±84°, where it is
+    /// exact for every pose a rig can reach.
+    fn euler_rates(&self, w_s: &Vector3<f64>) -> Vector3<f64> {
+        const MAX_CONVERSION_PITCH_RAD: f64 = std::f64::consts::FRAC_PI_2 - 0.1;
+        let pitch = self
+            .attitude_rad
+            .y
+            .clamp(-MAX_CONVERSION_PITCH_RAD, MAX_CONVERSION_PITCH_RAD);
+        euler_rates_from_body_rates(self.attitude_rad.x, pitch, *w_s)
+    }
+
     /// Tilt angles (roll, pitch) that make gravity reproduce the low-passed specific force.
     fn tilt_target(f_lp_x: f64, f_lp_y: f64) -> [f64; 2] {
         let g = STANDARD_GRAVITY_MPS2;
@@ -353,7 +367,7 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
         // The rotational high-pass rests at zero rate; a sustained rate would leave the
         // constant angle u/ω_b, which is the filter's true rest state.
         self.attitude_rad = Vector3::new(self.tilt_rad[0], self.tilt_rad[1], 0.0);
-        let euler = euler_rates_from_body_rates(self.attitude_rad.x, self.attitude_rad.y, w_s);
+        let euler = self.euler_rates(&w_s);
         let rot: [[f64; 2]; 3] = std::array::from_fn(|i| {
             let y = self.rotational[i].reset_steady(&Vector1::new(euler[i]));
             [y[0], y[1]]
@@ -385,7 +399,7 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
             tilt_rate[i] = change / self.dt_s;
         }
         // Rotational channel.
-        let euler = euler_rates_from_body_rates(self.attitude_rad.x, self.attitude_rad.y, w_s);
+        let euler = self.euler_rates(&w_s);
         let rot: [[f64; 2]; 3] = std::array::from_fn(|i| {
             let y = self.rotational[i].step(&Vector1::new(euler[i]));
             [y[0], y[1]]

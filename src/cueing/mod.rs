@@ -77,14 +77,23 @@ pub trait CueingAlgorithm: Send {
 
 /// Scale and limit the specific force's departure from 1 g, per axis. A platform cannot
 /// scale gravity, so scaling acts on `f − (0, 0, −g)`; the limit clips each axis of the
-/// scaled departure at ±`limit`.
+/// scaled departure at ±`limit` (±inf included). A NaN axis counts as no departure (1 g on
+/// that axis), so a bad sample can never poison the filters' state.
 pub fn scale_specific_force(f: &Vector3<f64>, scale: f64, limit_mps2: f64) -> Vector3<f64> {
     let departure = (f + Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2)) * scale;
-    departure.map(|v| v.clamp(-limit_mps2, limit_mps2))
-        - Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2)
+    departure.map(|v| clip_or_zero(v, limit_mps2)) - Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2)
 }
 
-/// Scale and clip body rates per axis.
+/// Scale and clip body rates per axis; a NaN axis counts as zero rate.
 pub fn scale_rates(w: &Vector3<f64>, scale: f64, limit_radps: f64) -> Vector3<f64> {
-    (w * scale).map(|v| v.clamp(-limit_radps, limit_radps))
+    (w * scale).map(|v| clip_or_zero(v, limit_radps))
+}
+
+/// `v` clipped to ±`limit`; NaN (also `0 × inf` and `inf − inf`) → 0.
+fn clip_or_zero(v: f64, limit: f64) -> f64 {
+    if v.is_nan() {
+        0.0
+    } else {
+        v.clamp(-limit, limit)
+    }
 }

@@ -292,7 +292,7 @@ fn inline_variant(
         }
         body += &format!("{key} = {}\n", value.trim());
     }
-    let label: String = item
+    let mut label: String = item
         .chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || "-_.".contains(c) {
@@ -302,6 +302,14 @@ fn inline_variant(
             }
         })
         .collect();
+    // Labels name files (at most 100 bytes): a long variant keeps its first 83 bytes and a
+    // hash of the whole text, so two long variants never share a label.
+    if label.len() > 100 {
+        let hash = item.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        });
+        label = format!("{}-{hash:016x}", &label[..83]);
+    }
     let text = format!("algorithm = \"{base}\"\nlabel = \"{label}\"\n[{table}]\n{body}");
     let mut spec =
         from_toml(&Source::new(format!("--cueing {item}"), &text), &label).map_err(|mut e| {
@@ -421,6 +429,12 @@ mod tests {
         assert!(err.to_string().contains("bogus"), "{err}");
         assert!(parse_list("classical:scale=nan").is_err());
         assert!(parse_list("classical:scale").is_err());
+        // A long variant gets a label that fits a file name, unique per variant.
+        let long = "classical:x.hp_wn=1:y.hp_wn=1:z.hp_wn=1:x.hp_zeta=1:y.hp_zeta=1:z.hp_zeta=1:x.lp_wn=1:y.lp_wn=1";
+        let a = parse_list(long).unwrap();
+        let b = parse_list(&long.replace("y.lp_wn=1", "y.lp_wn=2")).unwrap();
+        assert!(a[0].label.len() <= 100);
+        assert_ne!(a[0].label, b[0].label);
     }
 
     #[test]

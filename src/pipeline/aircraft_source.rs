@@ -57,7 +57,7 @@ impl StartError {
     /// diverging model blames the aircraft file.
     pub fn blame(self, model: &AircraftModel, trim_place: &str, trim_field: &str) -> InputError {
         match self {
-            StartError::Trim(e) => InputError::new(trim_place, e.to_string()).field(trim_field),
+            StartError::Trim(e) => e.blame(model, trim_place, None, trim_field),
             e @ StartError::Diverges { .. } => InputError::new(model.source_name(), e.to_string()),
         }
     }
@@ -150,12 +150,14 @@ impl AircraftSource {
             scenario.trim.altitude_m,
             dt_s,
         )
-        .map_err(|e| {
-            e.blame(
+        .map_err(|e| match e {
+            StartError::Trim(e) => e.blame(
                 model,
-                &format!("scenario {}", scenario.name),
+                &scenario.source_name(),
+                scenario.line_of("trim.airspeed_mps"),
                 "trim.airspeed_mps",
-            )
+            ),
+            e => e.blame(model, "", ""),
         })?;
         source.script = Some(Script {
             scenario: scenario.clone(),

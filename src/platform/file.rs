@@ -4,7 +4,7 @@
 
 use super::geometry::Rig;
 use crate::config::Source;
-use crate::error::InputError;
+use crate::error::{Approx, InputError, Num};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -34,9 +34,11 @@ pub struct RadialGeometry {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointList {
-    /// Base joints, base frame (m).
+    /// Base joints, base frame (m): exactly six `[x, y, z]`.
+    #[serde(deserialize_with = "crate::config::exact_rows")]
     pub base_joints_m: [[f64; 3]; 6],
-    /// Top joints, cab frame (m).
+    /// Top joints, cab frame (m): exactly six `[x, y, z]`.
+    #[serde(deserialize_with = "crate::config::exact_rows")]
     pub top_joints_m: [[f64; 3]; 6],
 }
 
@@ -68,12 +70,61 @@ pub struct PlatformFile {
     pub top_joint_max_angle_deg: f64,
     /// Height of the cab origin above the base at neutral (m).
     pub neutral_height_m: f64,
-    /// Pilot's head, cab frame (m).
+    /// Pilot's head, cab frame (m): exactly `[x, y, z]`.
+    #[serde(deserialize_with = "crate::config::exact_array")]
     pub pilot_head_m: [f64; 3],
     /// Joints from radii and pair angles; exactly one of `radial` and `joints`.
     pub radial: Option<RadialGeometry>,
     /// Joints listed directly; exactly one of `radial` and `joints`.
     pub joints: Option<JointList>,
+}
+
+/// The neutral pose outside the workspace, blamed on the field that decides it: the joint
+/// layout for a joint angle, the stroke and neutral height for a leg length.
+fn neutral_error(
+    c: &crate::config::Checker,
+    file: &PlatformFile,
+    why: super::limits::Violation,
+) -> InputError {
+    use super::limits::Violation;
+    let layout = if file.radial.is_some() {
+        "radial"
+    } else {
+        "joints"
+    };
+    let (field, hint) = match why {
+        Violation::LegLength(_, len) if len < file.leg_min_m + file.leg_margin_m => (
+            "neutral_height_m".to_string(),
+            format!(
+                "at neutral a leg is {} m, shorter than leg_min_m + leg_margin_m = {} m: raise \
+                 neutral_height_m or change the joints",
+                Approx(len),
+                Num(file.leg_min_m + file.leg_margin_m)
+            ),
+        ),
+        Violation::LegLength(_, len) => (
+            "neutral_height_m".to_string(),
+            format!(
+                "at neutral a leg is {} m, longer than leg_max_m − leg_margin_m = {} m: lower \
+                 neutral_height_m or change the joints",
+                Approx(len),
+                Num(file.leg_max_m - file.leg_margin_m)
+            ),
+        ),
+        Violation::BaseJoint(..) => (
+            "base_joint_max_angle_deg".to_string(),
+            format!("at neutral the {why} exceeds base_joint_max_angle_deg (check [{layout}])"),
+        ),
+        Violation::TopJoint(..) => (
+            "top_joint_max_angle_deg".to_string(),
+            format!("at neutral the {why} exceeds top_joint_max_angle_deg (check [{layout}])"),
+        ),
+        Violation::NotFinite => (layout.to_string(), why.to_string()),
+    };
+    c.error(
+        &field,
+        format!("the neutral pose is outside the workspace: {hint}"),
+    )
 }
 
 fn on_circle(radius: f64, azimuth_rad: f64) -> Vector3<f64> {
@@ -175,8 +226,13 @@ impl Rig {
                     ("joints.base_joints_m", &j.base_joints_m),
                     ("joints.top_joints_m", &j.top_joints_m),
                 ] {
-                    for p in list {
-                        c.all_finite(name, p)?;
+                    for (i, p) in list.iter().enumerate() {
+                        for v in p {
+                            c.range(name, *v, -10.0, 10.0).map_err(|mut e| {
+                                e.message = format!("joint {} of 6: {}", i + 1, e.message);
+                                e
+                            })?;
+                        }
                     }
                 }
                 (
@@ -184,11 +240,18 @@ impl Rig {
                     j.top_joints_m.map(Vector3::from),
                 )
             }
-            _ => {
+            (Some(_), Some(_)) => {
+                return Err(c.error(
+                    "joints",
+                    "give the joints either as a [radial] table or as a [joints] table, not both",
+                ));
+            }
+            (None, None) => {
                 return Err(InputError::new(
                     &source.name,
                     "give the joints either as a [radial] table or as a [joints] table (exactly one)",
-                ));
+                )
+                .at_line(Some(1)));
             }
         };
         let rig = Rig {
@@ -206,10 +269,7 @@ impl Rig {
             pilot_head_m: Vector3::from(file.pilot_head_m),
         };
         if let Err(why) = super::limits::check(&rig, &crate::frames::Pose::NEUTRAL) {
-            return Err(InputError::new(
-                &source.name,
-                format!("the neutral pose is outside the workspace: {why}"),
-            ));
+            return Err(neutral_error(&c, &file, why));
         }
         Ok(rig)
     }

@@ -3,7 +3,7 @@
 //! ignored), any sample rate, possibly uneven; [`crate::pipeline::RecordedSource`] replays it.
 
 use crate::cueing::MotionSample;
-use crate::error::InputError;
+use crate::error::{InputError, Num};
 use nalgebra::Vector3;
 
 /// The columns a recorded-motion CSV must have: time (s), specific force at the head, body
@@ -11,6 +11,12 @@ use nalgebra::Vector3;
 pub const REQUIRED: [&str; 7] = [
     "t_s", "f_x_mps2", "f_y_mps2", "f_z_mps2", "p_radps", "q_radps", "r_radps",
 ];
+
+/// Longest span of a recording, first to last sample (s): 24 h.
+pub const MAX_RECORDING_S: f64 = 24.0 * 3600.0;
+/// Largest magnitude of a recorded time (s): absolute clocks such as Unix time (≈ 1.7e9 s)
+/// fit, with sub-microsecond resolution left.
+pub const MAX_ABS_TIME_S: f64 = 1e10;
 
 /// Read and parse a recording file; errors name the file, line and column.
 pub fn load(path: &std::path::Path) -> Result<Vec<(f64, MotionSample)>, InputError> {
@@ -55,21 +61,61 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
                     .field(REQUIRED[k])
             })?;
             if !x.is_finite() {
-                return Err(InputError::new(name, format!("value {x} is not finite"))
-                    .at_line(line)
-                    .field(REQUIRED[k]));
+                return Err(
+                    InputError::new(name, format!("value {} is not finite", Num(x)))
+                        .at_line(line)
+                        .field(REQUIRED[k]),
+                );
             }
             v[k] = x;
         }
-        if let Some((t_prev, _)) = out.last()
-            && v[0] <= *t_prev
-        {
+        let t = v[0];
+        if t.abs() > MAX_ABS_TIME_S {
             return Err(InputError::new(
                 name,
-                format!("time {} does not increase (previous {t_prev})", v[0]),
+                format!(
+                    "time {} s is beyond ±{} s; t_s is in seconds (is this column in \
+                     milliseconds or microseconds?)",
+                    Num(t),
+                    Num(MAX_ABS_TIME_S)
+                ),
             )
             .at_line(line)
             .field("t_s"));
+        }
+        if let Some((t_prev, _)) = out.last() {
+            if t <= *t_prev {
+                return Err(InputError::new(
+                    name,
+                    format!(
+                        "time {} does not increase (previous {})",
+                        Num(t),
+                        Num(*t_prev)
+                    ),
+                )
+                .at_line(line)
+                .field("t_s"));
+            }
+            let span = t - out[0].0;
+            if span > MAX_RECORDING_S {
+                let unit_hint = if span / 1000.0 <= MAX_RECORDING_S {
+                    " (is this column in milliseconds? t_s is in seconds: divide by 1000)"
+                } else {
+                    " (t_s is in seconds: is this column in microseconds or another unit?)"
+                };
+                return Err(InputError::new(
+                    name,
+                    format!(
+                        "time {} s is {} s after the first sample; a recording may span at \
+                         most {} s (24 h){unit_hint}",
+                        Num(t),
+                        Num(span),
+                        Num(MAX_RECORDING_S)
+                    ),
+                )
+                .at_line(line)
+                .field("t_s"));
+            }
         }
         out.push((
             v[0],
@@ -80,7 +126,11 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
         ));
     }
     if out.len() < 2 {
-        return Err(InputError::new(name, "need at least two data rows"));
+        return Err(InputError::new(
+            name,
+            format!("need at least two data rows, found {}", out.len()),
+        )
+        .at_line(Some(out.len() + 2)));
     }
     Ok(out)
 }
@@ -88,6 +138,39 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn absurd_time_spans_name_the_line_and_the_unit() {
+        let head = "t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n";
+        let e = parse(
+            "ms.csv",
+            &format!("{head}0,0,0,-9.8,0,0,0\n100000,0,0,-9.8,0,0,0\n"),
+        )
+        .unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert_eq!(e.field.as_deref(), Some("t_s"));
+        assert!(e.message.contains("milliseconds"), "{e}");
+        let e = parse(
+            "big.csv",
+            &format!("{head}0,0,0,-9.8,0,0,0\n1e300,0,0,-9.8,0,0,0\n"),
+        )
+        .unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.message.contains("1e300") && e.message.len() < 200, "{e}");
+        let e = parse(
+            "gap.csv",
+            &format!("{head}0,0,0,-9.8,0,0,0\n1,0,0,-9.8,0,0,0\n90000,0,0,-9.8,0,0,0\n"),
+        )
+        .unwrap_err();
+        assert_eq!(e.line, Some(4));
+        // 24 h exactly is fine; Unix-time stamps are fine.
+        let ok = format!("{head}0,0,0,-9.8,0,0,0\n86400,0,0,-9.8,0,0,0\n");
+        assert_eq!(parse("day.csv", &ok).unwrap().len(), 2);
+        let ok = format!("{head}1700000000,0,0,-9.8,0,0,0\n1700000000.01,0,0,-9.8,0,0,0\n");
+        assert_eq!(parse("unix.csv", &ok).unwrap().len(), 2);
+        let e = parse("one.csv", &format!("{head}0,0,0,-9.8,0,0,0\n")).unwrap_err();
+        assert!(e.line.is_some());
+    }
 
     #[test]
     fn bad_rows_name_line_and_column() {

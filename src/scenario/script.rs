@@ -86,6 +86,16 @@ pub struct Scenario {
     #[serde(default)]
     /// Control events, in time order once loaded.
     pub event: Vec<Event>,
+    /// Where the scenario was loaded from (not part of the file).
+    #[serde(skip)]
+    origin: Origin,
+}
+
+/// The source of a loaded scenario, for messages.
+#[derive(Debug, Clone, Default)]
+struct Origin {
+    source_name: String,
+    text: std::sync::Arc<str>,
 }
 
 fn get(c: &Controls, name: ControlName) -> f64 {
@@ -169,7 +179,26 @@ impl Scenario {
         // Events in time order (stable, so same-time events keep their file order); the
         // hot path `controls_at` relies on it.
         s.event.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+        s.origin = Origin {
+            source_name: source.name.clone(),
+            text: source.text.into(),
+        };
         Ok(s)
+    }
+
+    /// Where the scenario came from: its file path or `built-in scenario NAME` (for one not
+    /// loaded from a file, `scenario NAME`).
+    pub fn source_name(&self) -> String {
+        if self.origin.source_name.is_empty() {
+            format!("scenario {}", self.name)
+        } else {
+            self.origin.source_name.clone()
+        }
+    }
+
+    /// Line of the dotted field `path` (`trim.airspeed_mps`) in the scenario's file.
+    pub fn line_of(&self, path: &str) -> Option<usize> {
+        crate::config::find_key_line(&self.origin.text, path)
     }
 
     /// Control settings at time `t_s` from a trimmed start; each control follows its events
@@ -210,13 +239,14 @@ fn nth_event_key_line(text: &str, i: usize, key: &str) -> Option<usize> {
     let mut inside = false;
     for (n, line) in text.lines().enumerate() {
         let t = line.trim();
-        if t.starts_with("[[event]]") {
-            inside = count == i;
-            count += 1;
-            continue;
-        }
-        if t.starts_with('[') {
-            inside = false;
+        match crate::config::header_of(t) {
+            Some((name, true)) if name == ["event"] => {
+                inside = count == i;
+                count += 1;
+                continue;
+            }
+            Some(_) => inside = false,
+            None => {}
         }
         if inside && t.split('=').next().map(str::trim) == Some(key) {
             return Some(n + 1);

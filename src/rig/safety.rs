@@ -125,6 +125,7 @@ pub struct SafetyLayer {
     intensity: f64,
     intensity_set: f64,
     pos_m: [f64; 6],
+    sent_m: [f64; 6],
     vel_mps: [f64; 6],
     at_park: bool,
     clamped: u64,
@@ -145,6 +146,7 @@ impl SafetyLayer {
             intensity,
             intensity_set: intensity,
             pos_m: config.park_legs_m,
+            sent_m: config.park_legs_m,
             vel_mps: [0.0; 6],
             at_park: true,
             clamped: 0,
@@ -314,20 +316,21 @@ impl SafetyLayer {
         }
         // Final clamp: nothing non-finite or out of range reaches the wire.
         let mut out = [0.0; 6];
-        for i in 0..6 {
+        for (i, o) in out.iter_mut().enumerate() {
             let p = self.pos_m[i];
-            out[i] = if !p.is_finite() {
+            *o = if !p.is_finite() {
                 self.clamped += 1;
                 self.vel_mps[i] = 0.0;
-                c.park_legs_m[i]
+                self.sent_m[i]
             } else if p < c.leg_min_m || p > c.leg_max_m {
                 self.clamped += 1;
                 p.clamp(c.leg_min_m, c.leg_max_m)
             } else {
                 p
             };
-            self.pos_m[i] = out[i];
+            self.pos_m[i] = *o;
         }
+        self.sent_m = out;
         let parking = matches!(
             self.state,
             RigState::Parking | RigState::EStop | RigState::Fault

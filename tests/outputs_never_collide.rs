@@ -196,14 +196,12 @@ fn a_flight_that_ends_early_says_so_everywhere() {
 fn an_aircraft_that_diverges_in_trimmed_flight_is_bad_input() {
     let dir = temp_dir("diverge");
     let text = include_str!("../aircraft/c172.toml");
-    let bad = text.replace(
-        &text[text.find("roll_p_per_rad").unwrap()..]
-            .lines()
-            .next()
-            .unwrap()
-            .to_string(),
-        "roll_p_per_rad = 100.0",
-    );
+    // Every value within its physical range (the loader refuses e.g. roll_p_per_rad = +100),
+    // but the pitch mode is too stiff for a 100 Hz step: only the pre-flight check sees it.
+    let bad = text
+        .replace("iyy_kgm2 = 1824.9", "iyy_kgm2 = 170.0")
+        .replace("pitch_alpha_per_rad = -1.8", "pitch_alpha_per_rad = -10.0")
+        .replace("pitch_q_per_rad = -12.4", "pitch_q_per_rad = -100.0");
     assert_ne!(bad, text);
     let f = write(&dir, "unstable.toml", &bad);
     let out = dir.join("out");
@@ -212,6 +210,8 @@ fn an_aircraft_that_diverges_in_trimmed_flight_is_bad_input() {
         "roll-turn",
         "--aircraft",
         &f,
+        "--rate",
+        "100",
         "--out",
         out.to_str().unwrap(),
     ]);

@@ -7,7 +7,7 @@ OUT ?= out
 SYSTEM_PACKAGES := pkg-config libudev-dev mesa-vulkan-drivers libvulkan1 xvfb xauth \
   libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon0 libxkbcommon-x11-0
 
-.PHONY: run test lint bench deps check-cargo
+.PHONY: run test lint bench figures deps check-cargo
 
 check-cargo:
 	@command -v $(CARGO) >/dev/null 2>&1 || { \
@@ -45,3 +45,7 @@ lint: deps check-cargo
 bench: deps check-cargo
 	$(CARGO) run --release -- bench --render
 	$(CARGO) bench
+
+## The seeds' figures, reproduced: docs/seed-figures.md and docs/seed-figures/*.png.
+figures: check-cargo
+	$(CARGO) run --release --no-default-features -- figures --out docs

@@ -5,6 +5,7 @@ mod bench;
 mod compare;
 mod cue;
 mod design;
+mod figures;
 #[cfg(feature = "gui")]
 mod fly;
 mod frames;
@@ -56,6 +57,9 @@ enum Command {
     Design(design::DesignArgs),
     /// Steps per second of each stage and of the whole pipeline.
     Bench(bench::BenchArgs),
+    /// Reproduce the seed papers' figures with washout's chain: a gallery page with each
+    /// picture beside what the seed says and what ours shows.
+    Figures(figures::FiguresArgs),
 }
 
 /// True when a window can open.
@@ -93,6 +97,7 @@ pub fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Live(a) => live::live(a),
         Command::RigTest(a) => rig_test::rig_test(a),
         Command::Compare(a) => compare::compare(a),
+        Command::Figures(a) => figures::figures(a),
         Command::Tune(a) => tune::tune(a),
         Command::Design(a) => design::design(a),
         Command::Bench(a) => bench::bench(a),

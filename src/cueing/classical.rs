@@ -76,6 +76,12 @@ pub struct ClassicalParams {
     pub angular_rate_limit_radps: f64,
     /// Tilt-coordination rate limit (rad/s); 3 deg/s (Groen & Bles 2004).
     pub tilt_rate_limit_radps: f64,
+    /// Tilt-coordination angular-acceleration limit (rad/s²): the rate limiter changes the
+    /// tilt rate by at most this much a second and brakes in time for the target, so its
+    /// corners are not felt as a one-step jolt of r·α at the head (a pure rate clamp gives
+    /// tens of m/s² for one step). 0.2 rad/s²: r·α ≤ 0.2 m/s² at a head 1 m above the
+    /// platform, below the 0.28 m/s² specific-force threshold.
+    pub tilt_accel_limit_radps2: f64,
     /// Order of the translational high-pass: 2 or 3. `None`: the algorithm's default.
     pub hp_order: Option<u8>,
     /// Surge: high-pass, and the low-pass of the pitch tilt coordination.
@@ -130,6 +136,7 @@ impl Default for ClassicalParams {
             specific_force_limit_mps2: 10.0,
             angular_rate_limit_radps: 34.4f64.to_radians(),
             tilt_rate_limit_radps: 3.0f64.to_radians(),
+            tilt_accel_limit_radps2: 0.2,
             hp_order: None,
             x: HorizontalAxisParams::default(),
             y: HorizontalAxisParams {
@@ -238,6 +245,27 @@ fn rotational_filter(wb: f64, dt_s: f64) -> Discrete<1, 1, 2> {
     Discrete::new(Continuous { a, b, c, d }, dt_s).expect("stable filter discretises")
 }
 
+/// One step of the tilt limiter (rad, rad/s): the tilt follows `target` with its rate within
+/// `±rate_max`, its rate changing by at most `accel_max·dt` a step, and braking in time to
+/// stop at the target: the wanted rate is `clamp(e/dt, ±min(rate_max, √(2·accel_max·|e|)))`
+/// for the error `e = target − tilt`. A target moving at rate v is followed with the lag
+/// `v²/(2·accel_max)`.
+pub fn limited_tilt_step(
+    tilt_rad: f64,
+    rate_radps: f64,
+    target_rad: f64,
+    rate_max: f64,
+    accel_max: f64,
+    dt_s: f64,
+) -> (f64, f64) {
+    let error = target_rad - tilt_rad;
+    let allowed = rate_max.min((2.0 * accel_max * error.abs()).sqrt());
+    let wanted = (error / dt_s).clamp(-allowed, allowed);
+    let step = accel_max * dt_s;
+    let rate = wanted.clamp(rate_radps - step, rate_radps + step);
+    (tilt_rad + rate * dt_s, rate)
+}
+
 /// The classical algorithm with an order-N translational high-pass.
 #[derive(Debug, Clone)]
 pub struct Classical<const N: usize> {
@@ -248,6 +276,8 @@ pub struct Classical<const N: usize> {
     rotational: [Discrete<1, 1, 2>; 3],
     /// Rate-limited tilt (roll, pitch) (rad).
     tilt_rad: [f64; 2],
+    /// Its rate (rad/s).
+    tilt_rate_radps: [f64; 2],
     dead_zone: Option<(DeadZoneParams, [DeadZoneAxis; 3])>,
     /// Attitude of the last output (roll, pitch, yaw), used by `L_IS` and `T_s`.
     attitude_rad: Vector3<f64>,
@@ -282,6 +312,7 @@ impl<const N: usize> Classical<N> {
                 rotational_filter(p.yaw.hp_wn_radps, dt_s),
             ],
             tilt_rad: [0.0; 2],
+            tilt_rate_radps: [0.0; 2],
             dead_zone: p.deadzone.map(|dz| (dz, [DeadZoneAxis::default(); 3])),
             attitude_rad: Vector3::zeros(),
             params,
@@ -364,6 +395,7 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
         let lp_y = self.tilt_low_pass[0].reset_steady(&Vector1::new(f_s.y))[0];
         let lp_x = self.tilt_low_pass[1].reset_steady(&Vector1::new(f_s.x))[0];
         self.tilt_rad = Self::tilt_target(lp_x, lp_y);
+        self.tilt_rate_radps = [0.0; 2];
         // The rotational high-pass rests at zero rate; a sustained rate would leave the
         // constant angle u/ω_b, which is the filter's true rest state.
         self.attitude_rad = Vector3::new(self.tilt_rad[0], self.tilt_rad[1], 0.0);
@@ -391,13 +423,20 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
         let lp_y = self.tilt_low_pass[0].step(&Vector1::new(f_s.y))[0];
         let lp_x = self.tilt_low_pass[1].step(&Vector1::new(f_s.x))[0];
         let target = Self::tilt_target(lp_x, lp_y);
-        let max_change = self.params.tilt_rate_limit_radps * self.dt_s;
-        let mut tilt_rate = [0.0; 2];
-        for i in 0..2 {
-            let change = (target[i] - self.tilt_rad[i]).clamp(-max_change, max_change);
-            self.tilt_rad[i] += change;
-            tilt_rate[i] = change / self.dt_s;
+        let (rate_max, accel_max) = (
+            self.params.tilt_rate_limit_radps,
+            self.params.tilt_accel_limit_radps2,
+        );
+        for ((tilt, rate), target) in self
+            .tilt_rad
+            .iter_mut()
+            .zip(&mut self.tilt_rate_radps)
+            .zip(target)
+        {
+            (*tilt, *rate) =
+                limited_tilt_step(*tilt, *rate, target, rate_max, accel_max, self.dt_s);
         }
+        let tilt_rate = self.tilt_rate_radps;
         // Rotational channel.
         let euler = self.euler_rates(&w_s);
         let rot: [[f64; 2]; 3] = std::array::from_fn(|i| {
@@ -425,5 +464,60 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
         let mut p = self.params;
         p.hp_order = Some(N as u8);
         serde_json::to_value(p).unwrap_or(serde_json::Value::Null)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::limited_tilt_step;
+
+    /// Run the limiter to a step target at `rate_hz` for `t_end` s; returns the largest rate
+    /// and acceleration and the final tilt and rate.
+    fn run(rate_hz: f64, t_end: f64) -> (f64, f64, f64, f64) {
+        let dt = 1.0 / rate_hz;
+        let (rate_max, accel_max, target) = (0.05, 0.2, 0.1);
+        let (mut tilt, mut rate) = (0.0, 0.0);
+        let (mut peak_rate, mut peak_accel) = (0.0f64, 0.0f64);
+        for _ in 0..(t_end * rate_hz).round() as usize {
+            let (t, r) = limited_tilt_step(tilt, rate, target, rate_max, accel_max, dt);
+            peak_accel = peak_accel.max(((r - rate) / dt).abs());
+            peak_rate = peak_rate.max(r.abs());
+            (tilt, rate) = (t, r);
+        }
+        (peak_rate, peak_accel, tilt, rate)
+    }
+
+    #[test]
+    fn reaches_the_target_with_bounded_rate_and_acceleration_at_any_loop_rate() {
+        for hz in [100.0, 1000.0, 10_000.0] {
+            let (peak_rate, peak_accel, tilt, rate) = run(hz, 5.0);
+            assert!(peak_rate <= 0.05 + 1e-12, "{hz} Hz: rate {peak_rate}");
+            assert!(
+                peak_accel <= 0.2 + 1e-9,
+                "{hz} Hz: acceleration {peak_accel}"
+            );
+            assert!((tilt - 0.1).abs() < 1e-4, "{hz} Hz: tilt {tilt}");
+            assert!(rate.abs() < 1e-3, "{hz} Hz: still moving at {rate}");
+        }
+        // Loop-rate independent: the same tilt after 1 s at 1 kHz and 10 kHz.
+        let (_, _, a, _) = run(1000.0, 1.0);
+        let (_, _, b, _) = run(10_000.0, 1.0);
+        assert!((a - b).abs() < 1e-4, "{a} vs {b}");
+    }
+
+    #[test]
+    fn a_pure_rate_clamp_would_jolt_and_this_one_does_not() {
+        // The corner where the rate limit stops acting: a pure clamp changes the rate from
+        // 0.05 rad/s to the target's own rate within one step; here it takes ≥ 0.25 s.
+        let dt = 1e-3;
+        let (mut tilt, mut rate) = (0.0, 0.05);
+        let mut changes = Vec::new();
+        for _ in 0..2000 {
+            let (t, r) = limited_tilt_step(tilt, rate, 0.02, 0.05, 0.2, dt);
+            changes.push((r - rate).abs());
+            (tilt, rate) = (t, r);
+        }
+        assert!(changes.iter().all(|c| *c <= 0.2 * dt + 1e-12));
+        assert!((tilt - 0.02).abs() < 1e-4);
     }
 }

@@ -8,6 +8,7 @@
 //! comes from the leg lengths. Pure: rows in, numbers out.
 
 pub mod compare;
+pub mod figures;
 pub mod perception;
 pub mod plots;
 pub mod report;

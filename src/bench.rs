@@ -23,6 +23,51 @@ pub struct BenchReport {
     /// 4× multisampling.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub render_1280x720: Vec<RenderTiming>,
+    /// Time of one MPC control step (the four channels' QPs) at a 100 Hz control rate (µs).
+    pub mpc_solve_us: SolveTiming,
+}
+
+/// Mean and 99th percentile of a solve time (µs).
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct SolveTiming {
+    /// Mean (µs).
+    pub mean: f64,
+    /// 99th percentile (µs).
+    pub p99: f64,
+    /// Control steps timed.
+    pub samples: usize,
+}
+
+/// Time every MPC control step (the steps on which it solves its QPs) over `seconds` (s) of
+/// the synthetic motion at 1 kHz with the default 100 Hz control rate.
+pub fn mpc_solve_times(rig: &Rig, seconds: f64) -> Result<SolveTiming> {
+    use crate::cueing::CueingAlgorithm;
+    use crate::cueing::mpc::{Mpc, MpcParams};
+    let dt = 0.001;
+    let mut mpc =
+        Mpc::new(MpcParams::default(), rig, dt).map_err(|e| Error::internal(e.to_string()))?;
+    mpc.reset(&synthetic_motion(0));
+    let mut times = Vec::new();
+    let steps = (seconds / dt).round().max(1.0) as usize;
+    for k in 1..=steps {
+        // Larger motion than `synthetic_motion` so the constraints are active.
+        let m = synthetic_motion(k * 20);
+        let before = mpc.counters().control_steps;
+        let start = Instant::now();
+        black_box(mpc.step(&m));
+        let elapsed = start.elapsed();
+        if mpc.counters().control_steps > before {
+            times.push(elapsed.as_secs_f64() * 1e6);
+        }
+    }
+    let samples = times.len();
+    let mean = times.iter().sum::<f64>() / samples.max(1) as f64;
+    times.sort_by(f64::total_cmp);
+    let p99 = times
+        .get((samples * 99 / 100).min(samples.saturating_sub(1)))
+        .copied()
+        .unwrap_or(0.0);
+    Ok(SolveTiming { mean, p99, samples })
 }
 
 /// Milliseconds per offscreen frame (scene build + render + read-back).
@@ -119,7 +164,7 @@ pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
     let model = AircraftModel::load("c172")?;
     let rig = Rig::load("default")?;
     let trimmed = trim(&model, 50.0, 1000.0).map_err(|e| Error::internal(e.to_string()))?;
-    let specs = parse_list("all")?;
+    let specs = parse_list("all,mpc")?;
     let mut stages = std::collections::BTreeMap::new();
     let mut pipelines = std::collections::BTreeMap::new();
 
@@ -199,9 +244,11 @@ pub fn run(seconds_per_item: f64) -> Result<BenchReport> {
             }),
         );
     }
+    let mpc_solve_us = mpc_solve_times(&rig, (20.0 * seconds_per_item).clamp(5.0, 60.0))?;
     Ok(BenchReport {
         pipeline_steps_per_s: pipelines,
         stage_steps_per_s: stages,
         render_1280x720: Vec::new(),
+        mpc_solve_us,
     })
 }

@@ -232,7 +232,7 @@ pub fn check_tunable(base: &AlgorithmSpec) -> std::result::Result<(), InputError
 fn classical_params(base: &AlgorithmSpec) -> std::result::Result<&ClassicalParams, InputError> {
     match &base.params {
         AlgorithmParams::Classical(p) => Ok(p),
-        AlgorithmParams::Optimal(_) => Err(InputError::new(
+        AlgorithmParams::Optimal(_) | AlgorithmParams::Mpc(_) => Err(InputError::new(
             "--cueing",
             "tuning is available for the classical family (classical, classical-3rd, deadzone)",
         )),

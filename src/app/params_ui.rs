@@ -47,6 +47,7 @@ pub fn edit(ui: &mut egui::Ui, spec: &AlgorithmSpec) -> Option<AlgorithmSpec> {
             changed
         }
         AlgorithmParams::Optimal(p) => sliders(ui, &param_table::optimal(), p),
+        AlgorithmParams::Mpc(p) => sliders(ui, &param_table::mpc(), p),
     };
     if !changed {
         return None;
@@ -56,6 +57,7 @@ pub fn edit(ui: &mut egui::Ui, spec: &AlgorithmSpec) -> Option<AlgorithmSpec> {
     let valid = match &new.params {
         AlgorithmParams::Classical(p) => p.validate(&checker, "classical."),
         AlgorithmParams::Optimal(p) => p.validate(&checker, "optimal."),
+        AlgorithmParams::Mpc(p) => p.validate(&checker, "mpc."),
     };
     valid.ok().map(|_| new)
 }

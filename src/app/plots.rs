@@ -49,6 +49,7 @@ pub fn tilt_rate_limit_radps(spec: &AlgorithmSpec) -> Option<f64> {
     match &spec.params {
         AlgorithmParams::Classical(p) => Some(p.tilt_rate_limit_radps),
         AlgorithmParams::Optimal(_) => None,
+        AlgorithmParams::Mpc(p) => Some(p.tilt_rate_limit_radps),
     }
 }
 

@@ -51,6 +51,10 @@ pub fn bench(args: BenchArgs) -> Result<ExitCode> {
     for (k, v) in &report.stage_steps_per_s {
         println!("  {k:<18} {v:>14.0}");
     }
+    println!(
+        "mpc control step (4 QPs) at 100 Hz: mean {:.0} µs, p99 {:.0} µs ({} steps)",
+        report.mpc_solve_us.mean, report.mpc_solve_us.p99, report.mpc_solve_us.samples
+    );
     for r in &report.render_1280x720 {
         println!(
             "offscreen render + read-back, 1280x720, {}x MSAA on {}: median {:.2} ms, p90 {:.2} ms ({} frames)",

@@ -6,6 +6,7 @@ pub mod care;
 pub mod classical;
 pub mod deadzone;
 pub mod linear;
+pub mod mpc;
 pub mod optimal;
 pub mod optimal_design;
 pub mod param_table;
@@ -73,6 +74,18 @@ pub trait CueingAlgorithm: Send {
     fn step(&mut self, input: &MotionSample) -> CueOutput;
     /// The full parameters, for `run.json`.
     fn parameters(&self) -> serde_json::Value;
+    /// Run-time counters for `run.json` (the MPC's solves and fallbacks); `None` for
+    /// algorithms without any.
+    fn diagnostics(&self) -> Option<serde_json::Value> {
+        None
+    }
+    /// Preview: the future input, `future[i]` being the sample `(i + 1)·spacing_s` after the
+    /// one the next `step` receives. Only algorithms in a preview mode use it.
+    fn set_preview(&mut self, _future: &[MotionSample], _spacing_s: f64) {}
+    /// How far ahead (s) this algorithm wants the future input; `None`: it does not.
+    fn preview_horizon_s(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Scale and limit the specific force's departure from 1 g, per axis. A platform cannot

@@ -15,6 +15,7 @@
 use super::CueingAlgorithm;
 use super::classical::{self, ClassicalParams};
 use super::deadzone::DeadZoneParams;
+use super::mpc::{Mpc, MpcError, MpcParams};
 use super::optimal::{DesignError, Optimal, OptimalParams};
 use crate::config::Source;
 use crate::error::InputError;
@@ -35,15 +36,29 @@ pub enum Algorithm {
     /// LQR optimal washout with vestibular models.
     #[serde(rename = "optimal")]
     Optimal,
+    /// Model-predictive cueing (receding-horizon QP with vestibular models and the rig's
+    /// workspace as constraints).
+    #[serde(rename = "mpc")]
+    Mpc,
 }
 
 impl Algorithm {
-    /// Every built-in algorithm, in the order `all` lists them.
+    /// The built-in algorithms `all` runs, in that order (`mpc` is left out: it costs a
+    /// QP per control step; name it to run it).
     pub const ALL: [Algorithm; 4] = [
         Algorithm::Classical,
         Algorithm::Classical3rd,
         Algorithm::DeadZone,
         Algorithm::Optimal,
+    ];
+
+    /// Every built-in algorithm: [`Algorithm::ALL`] and `mpc`.
+    pub const NAMED: [Algorithm; 5] = [
+        Algorithm::Classical,
+        Algorithm::Classical3rd,
+        Algorithm::DeadZone,
+        Algorithm::Optimal,
+        Algorithm::Mpc,
     ];
 
     /// The name on the command line and in files.
@@ -53,11 +68,12 @@ impl Algorithm {
             Algorithm::Classical3rd => "classical-3rd",
             Algorithm::DeadZone => "deadzone",
             Algorithm::Optimal => "optimal",
+            Algorithm::Mpc => "mpc",
         }
     }
 
     fn names() -> String {
-        Algorithm::ALL.map(Algorithm::name).join(", ")
+        Algorithm::NAMED.map(Algorithm::name).join(", ")
     }
 }
 
@@ -70,7 +86,7 @@ impl std::fmt::Display for Algorithm {
 impl std::str::FromStr for Algorithm {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        Algorithm::ALL
+        Algorithm::NAMED
             .into_iter()
             .find(|a| a.name() == s)
             .ok_or_else(|| format!("unknown algorithm `{s}` (known: {})", Algorithm::names()))
@@ -128,6 +144,8 @@ pub enum AlgorithmParams {
     Classical(ClassicalParams),
     /// The optimal (LQR) algorithm.
     Optimal(OptimalParams),
+    /// The model-predictive algorithm.
+    Mpc(MpcParams),
 }
 
 /// One algorithm to run: a label (output file name) and its parameters.
@@ -151,6 +169,7 @@ struct CueingFile {
     label: Option<String>,
     classical: Option<ClassicalParams>,
     optimal: Option<OptimalParams>,
+    mpc: Option<MpcParams>,
 }
 
 /// Fill what the base algorithm decides: the high-pass order and the dead-zone block.
@@ -189,6 +208,7 @@ pub fn defaults(algorithm: Algorithm) -> AlgorithmSpec {
             AlgorithmParams::Classical(resolve_classical(algorithm, p))
         }
         Algorithm::Optimal => AlgorithmParams::Optimal(OptimalParams::default()),
+        Algorithm::Mpc => AlgorithmParams::Mpc(MpcParams::default()),
     };
     AlgorithmSpec {
         label: algorithm.name().to_string(),
@@ -207,7 +227,27 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
         .clone()
         .unwrap_or_else(|| default_label.to_string());
     check_label(&label).map_err(|why| c.error("label", why))?;
-    let params = if file.algorithm == Algorithm::Optimal {
+    let params = if file.algorithm == Algorithm::Mpc {
+        for (given, table) in [
+            (file.classical.is_some(), "classical"),
+            (file.optimal.is_some(), "optimal"),
+        ] {
+            if given {
+                return Err(c.error(
+                    table,
+                    format!("a [{table}] table does not apply to algorithm `mpc`"),
+                ));
+            }
+        }
+        let p = file.mpc.unwrap_or_default();
+        p.validate(&c, "mpc.")?;
+        AlgorithmParams::Mpc(p)
+    } else if file.mpc.is_some() {
+        return Err(c.error(
+            "mpc",
+            format!("an [mpc] table does not apply to algorithm `{}`", file.algorithm),
+        ));
+    } else if file.algorithm == Algorithm::Optimal {
         if file.classical.is_some() {
             return Err(c.error(
                 "classical",
@@ -229,7 +269,7 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
         }
         let base = match defaults(file.algorithm).params {
             AlgorithmParams::Classical(p) => p,
-            AlgorithmParams::Optimal(_) => ClassicalParams::default(),
+            AlgorithmParams::Optimal(_) | AlgorithmParams::Mpc(_) => ClassicalParams::default(),
         };
         let given = file.classical.unwrap_or(base);
         // Fields the file leaves out take the defaults, which are the same for the family
@@ -261,10 +301,10 @@ fn inline_variant(
     base: Algorithm,
     overrides: &str,
 ) -> Result<AlgorithmSpec, InputError> {
-    let table = if base == Algorithm::Optimal {
-        "optimal"
-    } else {
-        "classical"
+    let table = match base {
+        Algorithm::Optimal => "optimal",
+        Algorithm::Mpc => "mpc",
+        _ => "classical",
     };
     let mut body = String::new();
     for pair in overrides.split(':') {
@@ -380,12 +420,46 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
     Ok(out)
 }
 
+/// Why an algorithm could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// The optimal algorithm's design failed.
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    /// The MPC's parameters or the rig do not allow it.
+    #[error(transparent)]
+    Mpc(#[from] MpcError),
+    /// The built-in rig did not load (cannot happen for the embedded file).
+    #[error("built-in rig: {0}")]
+    Rig(String),
+}
+
 impl AlgorithmSpec {
-    /// Build the algorithm for step `dt_s`.
-    pub fn build(&self, dt_s: f64) -> Result<Box<dyn CueingAlgorithm>, DesignError> {
+    /// Build the algorithm for step `dt_s`; `mpc` plans in the workspace of the built-in
+    /// `default` rig (use [`AlgorithmSpec::build_for_rig`] for another rig).
+    pub fn build(&self, dt_s: f64) -> Result<Box<dyn CueingAlgorithm>, BuildError> {
         Ok(match &self.params {
             AlgorithmParams::Classical(p) => classical::build(*p, dt_s),
             AlgorithmParams::Optimal(p) => Box::new(Optimal::new(*p, dt_s)?),
+            AlgorithmParams::Mpc(_) => {
+                let rig = crate::platform::Rig::load("default")
+                    .map_err(|e| BuildError::Rig(e.to_string()))?;
+                return self.build_for_rig(&rig, dt_s);
+            }
+        })
+    }
+
+    /// Build the algorithm for step `dt_s` on `rig` (only `mpc` reads the rig: its
+    /// workspace box and leg speed).
+    pub fn build_for_rig(
+        &self,
+        rig: &crate::platform::Rig,
+        dt_s: f64,
+    ) -> Result<Box<dyn CueingAlgorithm>, BuildError> {
+        Ok(match &self.params {
+            AlgorithmParams::Classical(p) => classical::build(*p, dt_s),
+            AlgorithmParams::Optimal(p) => Box::new(Optimal::new(*p, dt_s)?),
+            AlgorithmParams::Mpc(p) => Box::new(Mpc::new(*p, rig, dt_s)?),
         })
     }
 }

@@ -1,0 +1,444 @@
+//! The MPC algorithm at run time: four channels (surge/pitch, sway/roll, heave, yaw), each
+//! with its prediction model, condensed QP and solver, the platform and vestibular state,
+//! and the last plan.
+//!
+//! Every `1/control_rate_hz` seconds each channel's QP is solved from the present state for
+//! the reference over the horizon (causal: the present input held or decaying; preview: the
+//! future samples handed over with [`Mpc::set_preview`]). Between solves the plan's control
+//! for the elapsed time (held over its grid interval) drives the model at the simulation
+//! step, so the pose is the plan's trajectory interpolated at the simulation rate, with
+//! continuous position and velocity. A failed solve (infeasible, iteration limit,
+//! numerical, non-finite data) is counted and the previous plan is continued, shifted by
+//! its age; once it is used up the channel returns to neutral as a critically damped
+//! second-order motion at `washout_radps`, within the control bounds. The pose sent on is
+//! clamped into the workspace box, which every IK pose in it satisfies.
+
+use super::model::{ChannelKind, ChannelModel, ChannelSpec, DiscreteModel};
+use super::params::MpcParams;
+use super::qp::CondensedQp;
+use super::solver::QpSolver;
+use super::workspace::WorkspaceBox;
+use crate::cueing::{
+    ChannelSignals, CueOutput, CueingAlgorithm, MotionSample, scale_rates, scale_specific_force,
+};
+use crate::frames::{Pose, STANDARD_GRAVITY_MPS2};
+use crate::platform::Rig;
+use nalgebra::DVector;
+
+/// Counters of the solver, for `run.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct MpcCounters {
+    /// Control steps at which the QPs were solved.
+    pub control_steps: u64,
+    /// Channel solves that failed and fell back (previous plan, then washout).
+    pub failed_solves: u64,
+    /// Control steps on which at least one channel ran on its fallback.
+    pub fallback_control_steps: u64,
+    /// Interior-point iterations summed over all solves.
+    pub solver_iterations: u64,
+}
+
+struct Channel {
+    model: ChannelModel,
+    sim: DiscreteModel,
+    qp: CondensedQp,
+    solver: QpSolver,
+    z: DVector<f64>,
+    u_applied: DVector<f64>,
+    plan: Vec<f64>,
+    plan_age_s: f64,
+}
+
+impl Channel {
+    fn control(&self, grid_s: f64, washout_radps: f64) -> DVector<f64> {
+        let nu = self.model.controls();
+        let k = (self.plan_age_s / grid_s + 1e-9).floor();
+        if k.is_finite() && k >= 0.0 && (k as usize) < self.qp.steps && !self.plan.is_empty() {
+            let k = k as usize;
+            return DVector::from_column_slice(&self.plan[k * nu..(k + 1) * nu]);
+        }
+        // Washout to neutral: a = −2λv − λ²p, ω = −λ·angle.
+        let l = washout_radps;
+        let z = &self.z;
+        let mut u = match self.model.kind {
+            ChannelKind::Surge | ChannelKind::Sway => {
+                let pos = self.model.pose_rows[0].1.dot(z);
+                DVector::from_vec(vec![-2.0 * l * z[1] - l * l * pos, -l * z[2], -l * z[3]])
+            }
+            ChannelKind::Heave => DVector::from_vec(vec![-2.0 * l * z[1] - l * l * z[0]]),
+            ChannelKind::Yaw => DVector::from_vec(vec![-l * z[0]]),
+        };
+        for (v, m) in u.iter_mut().zip(self.model.control_max.iter()) {
+            *v = if v.is_finite() { v.clamp(-m, *m) } else { 0.0 };
+        }
+        u
+    }
+}
+
+/// The model-predictive cueing algorithm for one rig and one simulation step.
+pub struct Mpc {
+    params: MpcParams,
+    workspace: WorkspaceBox,
+    channels: Vec<Channel>,
+    dt_s: f64,
+    grid_s: f64,
+    steps_per_control: u64,
+    step_count: u64,
+    counters: MpcCounters,
+    preview: Vec<MotionSample>,
+    preview_spacing_s: f64,
+    reference_now: [DVector<f64>; 4],
+}
+
+/// Why the algorithm could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MpcError {
+    /// A parameter is outside what the algorithm can run with.
+    #[error("MPC parameter {0}")]
+    Parameter(String),
+    /// The rig leaves no workspace box around neutral.
+    #[error("the rig leaves no workspace around neutral")]
+    NoWorkspace,
+}
+
+impl Mpc {
+    /// Design the four channels for `rig` and the simulation step `dt_s` (s).
+    pub fn new(params: MpcParams, rig: &Rig, dt_s: f64) -> Result<Mpc, MpcError> {
+        let p = &params;
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(MpcError::Parameter(format!("step dt_s = {dt_s}")));
+        }
+        if !(p.grid_s.is_finite() && p.grid_s > 0.0 && p.horizon_s >= 2.0 * p.grid_s) {
+            return Err(MpcError::Parameter(format!(
+                "grid_s = {} with horizon_s = {}",
+                p.grid_s, p.horizon_s
+            )));
+        }
+        if !(p.control_rate_hz.is_finite() && p.control_rate_hz > 0.0) {
+            return Err(MpcError::Parameter(format!(
+                "control_rate_hz = {}",
+                p.control_rate_hz
+            )));
+        }
+        let workspace = WorkspaceBox::new(rig, p.workspace_share.to_array());
+        if workspace.half_width.iter().take(5).any(|b| *b <= 0.0) {
+            return Err(MpcError::NoWorkspace);
+        }
+        let b = workspace.half_width;
+        // Leg speed: translational velocities and total angular rates.
+        let w_max = p.tilt_rate_limit_radps + p.rate_limit_radps;
+        let rates = [
+            p.velocity_limit_mps,
+            p.velocity_limit_mps,
+            p.velocity_limit_mps,
+            w_max,
+            w_max,
+            p.rate_limit_radps,
+        ];
+        let k = workspace.rate_scale(rates, rig.leg_max_speed_mps.unwrap_or(f64::INFINITY), 0.8);
+        let head_z_m = rig.pilot_head_m.z;
+        let base = ChannelSpec {
+            q_force: p.q_force,
+            q_rate: p.q_rate,
+            w_position: p.w_position,
+            w_velocity: p.w_velocity,
+            w_tilt: p.w_tilt,
+            w_angle: p.w_angle,
+            r_accel: p.r_accel,
+            r_rate: p.r_rate,
+            r_jerk: p.r_jerk,
+            r_angular_accel: p.r_angular_accel,
+            position_max_m: 0.0,
+            angle_max_rad: 0.0,
+            velocity_max_mps: p.velocity_limit_mps * k,
+            accel_max_mps2: p.accel_limit_mps2,
+            tilt_rate_max_radps: p.tilt_rate_limit_radps.min(p.tilt_rate_limit_radps * k),
+            rate_max_radps: p.rate_limit_radps * k,
+            head_z_m,
+        };
+        let specs = [
+            (
+                ChannelKind::Surge,
+                ChannelSpec {
+                    position_max_m: b[0],
+                    angle_max_rad: b[4],
+                    ..base
+                },
+                p.canal_pitch,
+            ),
+            (
+                ChannelKind::Sway,
+                ChannelSpec {
+                    position_max_m: b[1],
+                    angle_max_rad: b[3],
+                    ..base
+                },
+                p.canal_roll,
+            ),
+            (
+                ChannelKind::Heave,
+                ChannelSpec {
+                    position_max_m: b[2],
+                    q_force: p.q_force_z,
+                    ..base
+                },
+                p.canal_pitch,
+            ),
+            (
+                ChannelKind::Yaw,
+                ChannelSpec {
+                    angle_max_rad: b[5],
+                    ..base
+                },
+                p.canal_yaw,
+            ),
+        ];
+        let steps = p.steps();
+        let grid_s = p.horizon_s / steps as f64;
+        let max_iter = if p.solver_max_iter.is_finite() {
+            p.solver_max_iter.clamp(1.0, 10_000.0) as u32
+        } else {
+            50
+        };
+        let channels = specs
+            .iter()
+            .map(|(kind, spec, canal)| {
+                let model = ChannelModel::new(*kind, spec, &p.otolith, canal);
+                let grid = model.discretise(grid_s);
+                let sim = model.discretise(dt_s);
+                let qp = CondensedQp::new(&model, &grid, grid_s, steps);
+                let solver = QpSolver::new(&qp.p, &qp.a_in, max_iter);
+                let (nz, nu) = (model.states(), model.controls());
+                Channel {
+                    model,
+                    sim,
+                    qp,
+                    solver,
+                    z: DVector::zeros(nz),
+                    u_applied: DVector::zeros(nu),
+                    plan: Vec::new(),
+                    plan_age_s: 0.0,
+                }
+            })
+            .collect();
+        let control_period_s = 1.0 / p.control_rate_hz;
+        let steps_per_control = (control_period_s / dt_s).round().max(1.0) as u64;
+        Ok(Mpc {
+            params,
+            workspace,
+            channels,
+            dt_s,
+            grid_s,
+            steps_per_control,
+            step_count: 0,
+            counters: MpcCounters::default(),
+            preview: Vec::new(),
+            preview_spacing_s: dt_s,
+            reference_now: std::array::from_fn(|i| DVector::zeros(if i < 2 { 2 } else { 1 })),
+        })
+    }
+
+    /// The workspace box the plans stay in.
+    pub fn workspace(&self) -> &WorkspaceBox {
+        &self.workspace
+    }
+
+    /// Solver counters since the last reset.
+    pub fn counters(&self) -> MpcCounters {
+        self.counters
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &MpcParams {
+        &self.params
+    }
+
+    /// Preview mode: hand over the future input, `future[i]` being the sample
+    /// `(i + 1)·spacing_s` after the one the next [`CueingAlgorithm::step`] receives. Used
+    /// only when `preview = true`; a short or empty buffer holds its last sample.
+    pub fn set_preview(&mut self, future: &[MotionSample], spacing_s: f64) {
+        self.preview.clear();
+        self.preview.extend_from_slice(future);
+        self.preview_spacing_s = if spacing_s.is_finite() && spacing_s > 0.0 {
+            spacing_s
+        } else {
+            self.dt_s
+        };
+    }
+
+    /// How far ahead the preview needs the future input (s): the horizon.
+    pub fn preview_horizon_s(&self) -> f64 {
+        self.params.horizon_s
+    }
+
+    fn references(&self, input: &MotionSample) -> [DVector<f64>; 4] {
+        let p = &self.params;
+        let f = scale_specific_force(
+            &input.specific_force_mps2,
+            p.scale,
+            p.specific_force_limit_mps2,
+        );
+        let w = scale_rates(&input.rates_radps, p.rotational_scale, p.angular_rate_limit_radps);
+        [
+            DVector::from_vec(vec![f.x, w.y]),
+            DVector::from_vec(vec![f.y, w.x]),
+            DVector::from_vec(vec![f.z + STANDARD_GRAVITY_MPS2]),
+            DVector::from_vec(vec![w.z]),
+        ]
+    }
+
+    /// The stacked reference over the horizon for channel `c`.
+    fn horizon_reference(&self, c: usize, now: &DVector<f64>) -> DVector<f64> {
+        let n = self.qp_steps();
+        let nr = now.len();
+        let mut r = DVector::zeros(n * nr);
+        let use_preview = self.params.preview && !self.preview.is_empty();
+        for k in 0..n {
+            let t = k as f64 * self.grid_s;
+            let value = if use_preview && k > 0 {
+                let i = ((t / self.preview_spacing_s).round() as usize)
+                    .saturating_sub(1)
+                    .min(self.preview.len() - 1);
+                self.references(&self.preview[i])[c].clone()
+            } else {
+                let decay = (-self.params.reference_decay_radps.max(0.0) * t).exp();
+                now * decay
+            };
+            r.rows_mut(k * nr, nr).copy_from(&value);
+        }
+        r
+    }
+
+    fn qp_steps(&self) -> usize {
+        self.channels[0].qp.steps
+    }
+
+    fn solve_all(&mut self) {
+        self.counters.control_steps += 1;
+        let mut any_failed = false;
+        for c in 0..self.channels.len() {
+            let reference = self.horizon_reference(c, &self.reference_now[c]);
+            let ch = &mut self.channels[c];
+            let q = ch.qp.linear_cost(&ch.z, &reference, &ch.u_applied);
+            let b = ch.qp.bounds(&ch.z, &reference);
+            match ch.solver.solve(&q, &b) {
+                Ok(plan) => {
+                    ch.plan = plan;
+                    ch.plan_age_s = 0.0;
+                }
+                Err(_) => {
+                    self.counters.failed_solves += 1;
+                    any_failed = true;
+                }
+            }
+            self.counters.solver_iterations += u64::from(ch.solver.last_iterations);
+        }
+        if any_failed {
+            self.counters.fallback_control_steps += 1;
+        }
+    }
+
+    fn output(&self) -> CueOutput {
+        let mut pose = [0.0; 6];
+        for ch in &self.channels {
+            for (index, row) in &ch.model.pose_rows {
+                pose[*index] = row.dot(&ch.z);
+            }
+        }
+        let pose = self.workspace.clamp(&Pose::from_array(pose));
+        let (s, l) = (&self.channels[0], &self.channels[1]);
+        let (h, y) = (&self.channels[2], &self.channels[3]);
+        CueOutput {
+            pose,
+            channels: ChannelSignals {
+                hp_accel_mps2: [s.u_applied[0], l.u_applied[0], h.u_applied[0]],
+                tilt_rad: [l.z[2], s.z[2]],
+                tilt_rate_radps: [l.u_applied[1], s.u_applied[1]],
+                hp_rate_radps: [l.u_applied[2], s.u_applied[2], y.u_applied[0]],
+            },
+        }
+    }
+}
+
+impl CueingAlgorithm for Mpc {
+    fn reset(&mut self, input: &MotionSample) -> CueOutput {
+        let refs = self.references(input);
+        let g = STANDARD_GRAVITY_MPS2;
+        let p = self.params;
+        for (c, ch) in self.channels.iter_mut().enumerate() {
+            ch.z.fill(0.0);
+            ch.u_applied.fill(0.0);
+            ch.plan.clear();
+            ch.plan_age_s = 0.0;
+            let r = &refs[c];
+            match ch.model.kind {
+                ChannelKind::Surge | ChannelKind::Sway => {
+                    // Static optimum of q_f (K(r − σgθ))² + w_t θ² within the angle bound.
+                    let sigma = if ch.model.kind == ChannelKind::Surge { 1.0 } else { -1.0 };
+                    let kq = p.q_force * p.otolith.gain * p.otolith.gain;
+                    let theta = kq * sigma * g * r[0] / (kq * g * g + p.w_tilt.max(1e-12));
+                    let bound = ch.model.state_bounds[2].bound;
+                    let theta = if theta.is_finite() { theta.clamp(-bound, bound) } else { 0.0 };
+                    ch.z[2] = theta;
+                    // Pose translation at neutral: x_h = −lever·θ.
+                    let lever = ch.model.pose_rows[0].1[2];
+                    ch.z[0] = -lever * theta;
+                    ch.model
+                        .rest_vestibular(&mut ch.z, &[r[0] - sigma * g * theta, r[1]]);
+                }
+                ChannelKind::Heave | ChannelKind::Yaw => {
+                    ch.model.rest_vestibular(&mut ch.z, &[r[0]]);
+                }
+            }
+        }
+        self.reference_now = refs;
+        self.step_count = 0;
+        self.counters = MpcCounters::default();
+        self.output()
+    }
+
+    fn step(&mut self, input: &MotionSample) -> CueOutput {
+        self.reference_now = self.references(input);
+        if self.step_count % self.steps_per_control == 0 {
+            self.solve_all();
+        }
+        self.step_count += 1;
+        let (grid_s, washout, dt) = (self.grid_s, self.params.washout_radps, self.dt_s);
+        for (c, ch) in self.channels.iter_mut().enumerate() {
+            let u = ch.control(grid_s, washout);
+            ch.z = ch.sim.step(&ch.z, &u, &self.reference_now[c]);
+            if !ch.z.iter().all(|v| v.is_finite()) {
+                // Cannot happen with finite, clipped references; never let it reach the pose.
+                ch.z.fill(0.0);
+                ch.plan.clear();
+            }
+            ch.u_applied = u;
+            ch.plan_age_s += dt;
+        }
+        self.output()
+    }
+
+    fn diagnostics(&self) -> Option<serde_json::Value> {
+        serde_json::to_value(self.counters).ok()
+    }
+
+    fn set_preview(&mut self, future: &[MotionSample], spacing_s: f64) {
+        Mpc::set_preview(self, future, spacing_s);
+    }
+
+    fn preview_horizon_s(&self) -> Option<f64> {
+        self.params.preview.then_some(self.params.horizon_s)
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self.params).unwrap_or(serde_json::Value::Null);
+        if let serde_json::Value::Object(map) = &mut v {
+            map.insert(
+                "workspace_box".into(),
+                serde_json::to_value(self.workspace.half_width).unwrap_or_default(),
+            );
+            map.insert("grid_steps".into(), self.qp_steps().into());
+        }
+        v
+    }
+}

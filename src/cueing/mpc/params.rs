@@ -1,0 +1,172 @@
+//! Parameters of the MPC algorithm, all in physical units and independent of the loop rate:
+//! weights are per second of horizon, the horizon and grid in seconds, the control rate in
+//! hertz.
+
+use crate::config::Checker;
+use crate::cueing::vestibular::{CanalParams, OtolithParams};
+use crate::error::InputError;
+use serde::{Deserialize, Serialize};
+
+/// Share of each degree of freedom's single-axis range that the workspace box gives it,
+/// before the common scale that makes the whole box reachable (see [`super::workspace`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WorkspaceShare {
+    /// Surge.
+    pub x: f64,
+    /// Sway.
+    pub y: f64,
+    /// Heave.
+    pub z: f64,
+    /// Roll.
+    pub roll: f64,
+    /// Pitch.
+    pub pitch: f64,
+    /// Yaw.
+    pub yaw: f64,
+}
+
+impl Default for WorkspaceShare {
+    fn default() -> Self {
+        WorkspaceShare {
+            x: 1.0,
+            y: 1.0,
+            z: 0.8,
+            roll: 1.0,
+            pitch: 1.0,
+            yaw: 0.2,
+        }
+    }
+}
+
+impl WorkspaceShare {
+    /// As an array (x, y, z, roll, pitch, yaw).
+    pub fn to_array(self) -> [f64; 6] {
+        [self.x, self.y, self.z, self.roll, self.pitch, self.yaw]
+    }
+}
+
+/// Parameters of the model-predictive algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MpcParams {
+    /// Scale of the specific force's departure from 1 g (the reference).
+    pub scale: f64,
+    /// Scale of the body rates (the reference).
+    pub rotational_scale: f64,
+    /// Limit of the scaled specific-force departure, per axis (m/s²).
+    pub specific_force_limit_mps2: f64,
+    /// Limit of the scaled body rates, per axis (rad/s).
+    pub angular_rate_limit_radps: f64,
+    /// Prediction horizon (s).
+    pub horizon_s: f64,
+    /// Prediction grid step (s); the horizon holds `round(horizon_s / grid_s)` steps.
+    pub grid_s: f64,
+    /// Rate at which the QP is solved (Hz); between solves the plan's first control is
+    /// applied at the simulation rate.
+    pub control_rate_hz: f64,
+    /// Preview mode: the future reference is handed to the algorithm (scripted scenarios,
+    /// recordings) instead of being predicted from the present.
+    pub preview: bool,
+    /// Causal prediction of the future reference, `r(t + τ) = r(t)·e^(−λτ)` (rad/s);
+    /// 0 holds the present value over the horizon.
+    pub reference_decay_radps: f64,
+    /// Otolith model (the perceived specific force).
+    pub otolith: OtolithParams,
+    /// Canal model of the roll axis.
+    pub canal_roll: CanalParams,
+    /// Canal model of the pitch axis.
+    pub canal_pitch: CanalParams,
+    /// Canal model of the yaw axis.
+    pub canal_yaw: CanalParams,
+    /// Weight on the perceived specific-force error ((m/s²)⁻² s⁻¹), surge and sway.
+    pub q_force: f64,
+    /// Weight on the perceived vertical specific-force error ((m/s²)⁻² s⁻¹).
+    pub q_force_z: f64,
+    /// Weight on the perceived angular-rate error ((rad/s)⁻² s⁻¹).
+    pub q_rate: f64,
+    /// Pull back to neutral on the translations (m⁻² s⁻¹).
+    pub w_position: f64,
+    /// Pull back on the translational velocities ((m/s)⁻² s⁻¹).
+    pub w_velocity: f64,
+    /// Pull back on the tilt-coordination angles (rad⁻² s⁻¹).
+    pub w_tilt: f64,
+    /// Pull back on the rotational-cue angles (rad⁻² s⁻¹).
+    pub w_angle: f64,
+    /// Effort on the translational accelerations ((m/s²)⁻² s⁻¹).
+    pub r_accel: f64,
+    /// Effort on the angular rates ((rad/s)⁻² s⁻¹).
+    pub r_rate: f64,
+    /// Effort on the change of the accelerations, the jerk ((m/s³)⁻² s⁻¹).
+    pub r_jerk: f64,
+    /// Effort on the change of the angular rates ((rad/s²)⁻² s⁻¹).
+    pub r_angular_accel: f64,
+    /// Tilt-coordination rate bound (rad/s): at or below the perception threshold.
+    pub tilt_rate_limit_radps: f64,
+    /// Bound of the rotational-cue angular rate (rad/s); lowered automatically if the
+    /// rig's leg speed needs it.
+    pub rate_limit_radps: f64,
+    /// Bound of the translational velocity (m/s); lowered automatically if the rig's leg
+    /// speed needs it.
+    pub velocity_limit_mps: f64,
+    /// Bound of the translational acceleration (m/s²).
+    pub accel_limit_mps2: f64,
+    /// Share of each DOF's single-axis range in the workspace box.
+    pub workspace_share: WorkspaceShare,
+    /// Rate of the fallback's return to neutral after a failed solve, once the previous
+    /// plan is used up (rad/s).
+    pub washout_radps: f64,
+    /// Interior-point iteration limit per solve (a failed solve falls back).
+    pub solver_max_iter: f64,
+}
+
+impl Default for MpcParams {
+    fn default() -> Self {
+        MpcParams {
+            scale: 1.0,
+            rotational_scale: 1.0,
+            specific_force_limit_mps2: 10.0,
+            angular_rate_limit_radps: 34.4f64.to_radians(),
+            horizon_s: 2.0,
+            grid_s: 0.1,
+            control_rate_hz: 100.0,
+            preview: false,
+            reference_decay_radps: 0.0,
+            otolith: OtolithParams::default(),
+            canal_roll: CanalParams::ROLL,
+            canal_pitch: CanalParams::PITCH,
+            canal_yaw: CanalParams::YAW,
+            q_force: 1.0,
+            q_force_z: 1.0,
+            q_rate: 300.0,
+            w_position: 2.0,
+            w_velocity: 0.5,
+            w_tilt: 0.05,
+            w_angle: 2.0,
+            r_accel: 0.001,
+            r_rate: 0.01,
+            r_jerk: 1e-4,
+            r_angular_accel: 1e-3,
+            tilt_rate_limit_radps: 3.0f64.to_radians(),
+            rate_limit_radps: 0.5,
+            velocity_limit_mps: 0.3,
+            accel_limit_mps2: 5.0,
+            workspace_share: WorkspaceShare::default(),
+            washout_radps: 1.0,
+            solver_max_iter: 50.0,
+        }
+    }
+}
+
+impl MpcParams {
+    /// Check every value; `prefix` is the TOML table these came from (for error places).
+    pub fn validate(&self, c: &Checker, prefix: &str) -> Result<(), InputError> {
+        crate::cueing::param_table::check_all(&crate::cueing::param_table::mpc(), self, c, prefix)
+    }
+
+    /// Grid steps in the horizon (at least 2, at most 200).
+    pub fn steps(&self) -> usize {
+        let n = (self.horizon_s / self.grid_s).round();
+        if n.is_finite() { (n as usize).clamp(2, 200) } else { 20 }
+    }
+}

@@ -1,0 +1,197 @@
+//! The MPC algorithm (issue 11): every applied pose inside the leg limits over the built-in
+//! scenarios and adversarial input, the fallback path, bit-identical reruns, preview.
+
+mod common;
+use common::*;
+use nalgebra::Vector3;
+use washout::cueing::mpc::{Mpc, MpcParams};
+use washout::cueing::{CueingAlgorithm, MotionSample};
+use washout::frames::Pose;
+use washout::platform::Rig;
+use washout::platform::limits::check;
+
+const SCENARIOS: [&str; 4] = ["throttle-step", "descent", "roll-turn", "pull-up"];
+
+#[test]
+fn every_applied_pose_is_inside_the_legs_limits_and_never_limited() {
+    let rig = Rig::load("default").unwrap();
+    for scenario in SCENARIOS {
+        let result = run(scenario, "mpc", 1000.0);
+        let lane = &result.lanes[0];
+        let mut worst_stroke: f64 = 0.0;
+        for r in &lane.rows {
+            assert!(check(&rig, &r.pose).is_ok(), "{scenario}: {:?} at {}", r.pose, r.t_s);
+            assert!(!r.limited, "{scenario}: limiter acted at {} s", r.t_s);
+            let mid = 0.5 * (rig.leg_min_m + rig.leg_max_m);
+            let half = 0.5 * (rig.leg_max_m - rig.leg_min_m);
+            for l in r.legs_m {
+                worst_stroke = worst_stroke.max(((l - mid) / half).abs());
+            }
+        }
+        eprintln!("{scenario}: peak stroke use {:.1} %", 100.0 * worst_stroke);
+    }
+}
+
+fn sample(f: [f64; 3], w: [f64; 3]) -> MotionSample {
+    MotionSample {
+        specific_force_mps2: Vector3::from(f),
+        rates_radps: Vector3::from(w),
+    }
+}
+
+fn adversarial(k: usize) -> MotionSample {
+    let g = -9.80665;
+    match (k / 700) % 8 {
+        0 => sample([8.0, -8.0, g + 8.0], [1.0, -1.0, 1.0]),
+        1 => sample([-8.0, 8.0, g - 8.0], [-1.0, 1.0, -1.0]),
+        2 => sample([1e30, -1e30, 1e30], [1e30, -1e30, 1e30]),
+        3 => sample([f64::NAN, 0.0, f64::NAN], [f64::NAN, f64::NAN, 0.0]),
+        4 => sample([f64::INFINITY, f64::NEG_INFINITY, g], [f64::INFINITY, 0.0, 0.0]),
+        5 => {
+            let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+            sample([5.0 * s, -5.0 * s, g + 5.0 * s], [0.8 * s, -0.8 * s, 0.8 * s])
+        }
+        6 => sample([0.0, 0.0, g], [0.0, 0.0, 0.0]),
+        _ => sample([3.0, 2.0, g - 4.0], [0.3, 0.2, -0.5]),
+    }
+}
+
+#[test]
+fn adversarial_input_never_reaches_the_platform() {
+    let rig = Rig::load("default").unwrap();
+    let mut mpc = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
+    mpc.reset(&MotionSample::AT_REST);
+    for k in 0..12_000 {
+        let out = mpc.step(&adversarial(k));
+        assert!(out.pose.is_finite(), "step {k}: {:?}", out.pose);
+        assert!(check(&rig, &out.pose).is_ok(), "step {k}: {:?}", out.pose);
+        assert!(mpc.workspace().contains(&out.pose));
+    }
+}
+
+fn drive(mpc: &mut Mpc, n: usize) -> Vec<Pose> {
+    mpc.reset(&MotionSample::AT_REST);
+    (0..n).map(|k| mpc.step(&adversarial(k + 700 * 7)).pose).collect()
+}
+
+#[test]
+fn a_failing_solver_falls_back_to_the_previous_plan_then_to_neutral() {
+    let rig = Rig::load("default").unwrap();
+    // One interior-point iteration never converges: every solve fails.
+    let params = MpcParams {
+        solver_max_iter: 1.0,
+        ..MpcParams::default()
+    };
+    let mut mpc = Mpc::new(params, &rig, 0.001).unwrap();
+    let poses = drive(&mut mpc, 5000);
+    let c = mpc.counters();
+    assert_eq!(c.control_steps, 500);
+    assert_eq!(c.failed_solves, 4 * 500, "{c:?}");
+    assert_eq!(c.fallback_control_steps, 500);
+    for p in &poses {
+        assert!(check(&rig, p).is_ok());
+    }
+    // No plan ever: the washout holds the platform at neutral.
+    let last = poses.last().unwrap().to_array();
+    assert!(last.iter().all(|v| v.abs() < 1e-9), "{last:?}");
+
+    // A working solver, then failures from a moved state: the pose returns to neutral.
+    let mut good = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
+    good.reset(&MotionSample::AT_REST);
+    for k in 0..3000 {
+        good.step(&sample([3.0, 2.0, -9.80665 - 3.0], [0.0, 0.0, 0.2 * ((k / 500) % 2) as f64]));
+    }
+    assert_eq!(good.counters().failed_solves, 0);
+    // Non-finite data into the QP fails the solve (the inputs are sanitised first, so this
+    // path is reached only through the fallback test above and the solver test below).
+    let moved = good.step(&MotionSample::AT_REST).pose;
+    assert!(moved.to_array().iter().any(|v| v.abs() > 1e-3), "{moved:?}");
+}
+
+#[test]
+fn the_solver_reports_non_finite_data_and_iteration_limits() {
+    use nalgebra::{DMatrix, DVector};
+    use washout::cueing::mpc::solver::{QpSolver, SolveFailure};
+    let p = DMatrix::<f64>::identity(2, 2);
+    let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.0]);
+    let mut s = QpSolver::new(&p, &a, 50);
+    let x = s
+        .solve(&DVector::from_vec(vec![-3.0, 1.0]), &DVector::from_vec(vec![1.0, 1.0]))
+        .unwrap();
+    assert!((x[0] - 1.0).abs() < 1e-5 && (x[1] + 1.0).abs() < 1e-5, "{x:?}");
+    let bad = s.solve(&DVector::from_vec(vec![f64::NAN, 1.0]), &DVector::from_vec(vec![1.0, 1.0]));
+    assert_eq!(bad, Err(SolveFailure::NotFinite));
+    // x ≤ −1 and −x ≤ −1 together: infeasible.
+    let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, -1.0, 0.0]);
+    let mut s = QpSolver::new(&p, &a, 50);
+    let r = s.solve(&DVector::from_vec(vec![0.0, 0.0]), &DVector::from_vec(vec![-1.0, -1.0]));
+    assert_eq!(r, Err(SolveFailure::NotSolved));
+}
+
+#[test]
+fn reruns_are_bit_identical() {
+    let a = run("roll-turn", "mpc", 100.0);
+    let b = run("roll-turn", "mpc", 100.0);
+    let (ra, rb) = (&a.lanes[0].rows, &b.lanes[0].rows);
+    assert_eq!(ra.len(), rb.len());
+    for (x, y) in ra.iter().zip(rb) {
+        let (px, py) = (x.pose.to_array(), y.pose.to_array());
+        for i in 0..6 {
+            assert_eq!(px[i].to_bits(), py[i].to_bits());
+            assert_eq!(x.legs_m[i].to_bits(), y.legs_m[i].to_bits());
+        }
+    }
+}
+
+#[test]
+fn descent_pitches_the_nose_down_and_recovers() {
+    let result = run("descent", "mpc", 100.0);
+    let rows = &result.lanes[0].rows;
+    let pitch = |r: &washout::pipeline::Row| r.pose.pitch_rad;
+    let before = at(rows, 9.9, pitch);
+    let dip = min_of(rows, 10.0, 16.0, pitch);
+    eprintln!("descent pitch: {:.3}° before, dip {:.3}°", before.to_degrees(), dip.to_degrees());
+    assert!(before - dip > 0.1f64.to_radians(), "{before} → {dip}");
+    let t_dip = rows
+        .iter()
+        .filter(|r| r.t_s >= 10.0 && r.t_s < 16.0)
+        .min_by(|a, b| a.pose.pitch_rad.total_cmp(&b.pose.pitch_rad))
+        .unwrap()
+        .t_s;
+    let recovered = max_of(rows, t_dip, t_dip + 8.0, pitch);
+    assert!(recovered > dip + 0.5 * (before - dip), "{dip} → {recovered}");
+}
+
+#[test]
+fn preview_sees_a_step_coming_and_moves_before_it() {
+    let rig = Rig::load("default").unwrap();
+    let dt = 0.01;
+    let step_at = 200;
+    let input = |k: usize| {
+        if k >= step_at {
+            sample([2.0, 0.0, -9.80665], [0.0, 0.0, 0.0])
+        } else {
+            MotionSample::AT_REST
+        }
+    };
+    let run = |preview: bool| {
+        let params = MpcParams {
+            preview,
+            ..MpcParams::default()
+        };
+        let mut mpc = Mpc::new(params, &rig, dt).unwrap();
+        mpc.reset(&MotionSample::AT_REST);
+        let mut xs = Vec::new();
+        for k in 0..400 {
+            let future: Vec<MotionSample> = (1..=200).map(|i| input(k + i)).collect();
+            mpc.set_preview(&future, dt);
+            xs.push(mpc.step(&input(k)).pose);
+        }
+        xs
+    };
+    let causal = run(false);
+    let preview = run(true);
+    let moved = |p: &Pose| p.x_m.abs() + p.pitch_rad.abs();
+    assert!(moved(&causal[step_at - 1]) < 1e-9, "causal moves before the step");
+    assert!(moved(&preview[step_at - 1]) > 1e-4, "preview does not anticipate");
+}

@@ -148,26 +148,66 @@ fn field_named_by(message: &str) -> Option<String> {
 pub fn key_path_at(text: &str, offset: usize) -> Vec<String> {
     let target = line_of_offset(text, offset);
     let mut table: Vec<String> = Vec::new();
+    // The key of a multi-line array still open (`lift_alpha_table = [` … `]`).
+    let mut open: Option<(Vec<String>, i32)> = None;
     for (i, raw) in text.lines().enumerate() {
         let line = raw.trim();
-        let header = header_of(line);
+        let header = if open.is_none() {
+            header_of(line)
+        } else {
+            None
+        };
         let is_header = header.is_some();
         if let Some((name, _)) = header {
             table = name;
         }
+        let key = if is_header || open.is_some() {
+            None
+        } else {
+            line.find('=').map(|eq| split_key(&line[..eq]))
+        };
         if i + 1 == target {
             if is_header {
                 return table;
             }
-            let Some(eq) = line.find('=') else {
-                return table;
-            };
             let mut path = table;
-            path.extend(split_key(&line[..eq]));
+            match (key, open) {
+                (Some(k), _) => path.extend(k),
+                (None, Some((k, _))) => path.extend(k),
+                (None, None) => {}
+            }
             return path;
         }
+        // Track brackets (outside strings and comments) to know when an array stays open.
+        let value = match (&key, line.find('=')) {
+            (Some(_), Some(eq)) => &line[eq + 1..],
+            _ => line,
+        };
+        let depth = bracket_depth(value);
+        open = match (open, key) {
+            (Some((k, d)), _) if d + depth > 0 => Some((k, d + depth)),
+            (Some(_), _) => None,
+            (None, Some(k)) if depth > 0 => Some((k, depth)),
+            _ => None,
+        };
     }
     table
+}
+
+/// Net `[` minus `]` of a line, outside strings and after no `#`.
+fn bracket_depth(line: &str) -> i32 {
+    let (mut depth, mut quote) = (0, None);
+    for c in line.chars() {
+        match (quote, c) {
+            (None, '"' | '\'') => quote = Some(c),
+            (Some(q), c) if c == q => quote = None,
+            (None, '#') => break,
+            (None, '[') => depth += 1,
+            (None, ']') => depth -= 1,
+            _ => {}
+        }
+    }
+    depth
 }
 
 /// The table a header line opens (`[a.b]` → `(["a", "b"], false)`, `[[event]]` → array),
@@ -419,6 +459,30 @@ mod tests {
         assert_eq!(find_key_line(text, "other.airspeed_mps"), Some(5));
         assert_eq!(find_key_line(text, "a"), Some(1));
         assert_eq!(find_key_line(text, "missing"), None);
+    }
+
+    #[test]
+    fn syntax_errors_name_the_key_of_their_line_or_open_array() {
+        let text =
+            "a = 1\n[aero]\ntable = [\n  [0.1, 0.2],\n  [0.3 0.4],\n]\nb = 2\n[x.y]\nc = = 3\n";
+        let offset = text.find("0.3 0.4").unwrap();
+        assert_eq!(key_path_at(text, offset), ["aero", "table"]);
+        assert_eq!(
+            key_path_at(text, text.find("b = 2").unwrap()),
+            ["aero", "b"]
+        );
+        assert_eq!(
+            key_path_at(text, text.find("c = =").unwrap()),
+            ["x", "y", "c"]
+        );
+        assert_eq!(key_path_at(text, text.find("[x.y]").unwrap()), ["x", "y"]);
+        assert_eq!(find_key_line(text, "aero.b"), Some(7));
+        assert_eq!(find_key_line(text, "x.y.c"), Some(9));
+        assert_eq!(header_of("[0.1, 0.2],"), None);
+        assert_eq!(
+            header_of("[[event]] # x"),
+            Some((vec!["event".to_string()], true))
+        );
     }
 
     #[test]

@@ -630,3 +630,44 @@ fn times_are_printed_at_the_log_step() {
     let json = std::fs::read_to_string(out.join("run.json")).unwrap();
     assert!(json.contains("\"t_s\": 40.001"), "{json}");
 }
+
+/// A successful `--render` run prints no `error:` line: Mesa's device-select Vulkan layer
+/// used to make libwayland print `error: XDG_RUNTIME_DIR is invalid or not set` on every
+/// instance. Without an adapter the run fails (exit 1): skipped loudly, a failure under
+/// `CI=true`.
+#[cfg(feature = "gui")]
+#[test]
+fn a_render_run_without_a_session_prints_no_error_lines() {
+    let dir = temp_dir("xdg");
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_washout"))
+        .args([
+            "run",
+            "throttle-step",
+            "--render",
+            "--fps",
+            "1",
+            "--size",
+            "160x90",
+            "--msaa",
+            "1",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    if o.status.code() == Some(1) && std::env::var("CI").is_err() {
+        eprintln!("SKIPPED: no graphics adapter here ({err})");
+        return;
+    }
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let bad: Vec<&str> = err
+        .lines()
+        .filter(|l| l.to_ascii_lowercase().contains("error"))
+        .collect();
+    assert!(bad.is_empty(), "error lines in a successful run: {bad:?}");
+}

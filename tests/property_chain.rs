@@ -285,7 +285,7 @@ fn fly_segment(rig: &Rig, specs: &[AlgorithmSpec], seg: &Segment) -> u64 {
                     seg.seed, seg.sim_hz, specs[i].label, step.t_s
                 );
             }
-            if k % 37 == 0
+            if k.is_multiple_of(37)
                 && let Some(why) = csv_violation(row, &mut line)
             {
                 panic!(

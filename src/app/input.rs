@@ -13,6 +13,19 @@ pub const DEFAULT_CONTROLS: &str = include_str!("../../controls/default.toml");
 
 pub use crate::scenario::script::ControlName;
 
+/// The axis names a controls file may use: gilrs's `Axis` variants as the joystick reports
+/// them (`format!("{axis:?}")`).
+pub const AXIS_NAMES: [&str; 8] = [
+    "LeftStickX",
+    "LeftStickY",
+    "LeftZ",
+    "RightStickX",
+    "RightStickY",
+    "RightZ",
+    "DPadX",
+    "DPadY",
+];
+
 /// One joystick axis mapped to a control.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -84,6 +97,21 @@ impl ControlsConfig {
         let check = source.checker();
         check.range("joystick.deadzone", c.joystick.deadzone, 0.0, 0.9)?;
         for (i, a) in c.joystick.axis.iter().enumerate() {
+            if !AXIS_NAMES.contains(&a.axis.as_str()) {
+                let near = AXIS_NAMES
+                    .iter()
+                    .find(|n| n.eq_ignore_ascii_case(&a.axis))
+                    .map(|n| format!(" (did you mean \"{n}\"? names are case-sensitive)"))
+                    .unwrap_or_default();
+                return Err(check.error(
+                    &format!("joystick.axis[{i}].axis"),
+                    format!(
+                        "unknown axis \"{}\"{near}; the gilrs axis names are {}",
+                        a.axis.escape_debug(),
+                        AXIS_NAMES.join(", ")
+                    ),
+                ));
+            }
             check.range(&format!("joystick.axis[{i}].expo"), a.expo, 0.0, 1.0)?;
             if let Some(d) = a.deadzone {
                 check.range(&format!("joystick.axis[{i}].deadzone"), d, 0.0, 0.9)?;
@@ -402,6 +430,36 @@ mod tests {
         assert!((c.throttle - 0.675).abs() < 1e-12, "throttle stays");
         let c = m.update(&KeyState::default(), 1.0);
         assert_eq!(c.aileron, 0.0);
+    }
+
+    #[test]
+    fn unknown_axis_names_list_the_gilrs_names() {
+        for (bad, hint) in [("Wheel", ""), ("LeftStickx", "LeftStickX")] {
+            let text = DEFAULT_CONTROLS.replacen("\"RightStickX\"", &format!("\"{bad}\""), 1);
+            let err = ControlsConfig::from_toml(&Source::new("c.toml", &text)).unwrap_err();
+            assert_eq!(err.field.as_deref(), Some("joystick.axis[2].axis"));
+            let line = text.lines().position(|l| l.contains(bad)).unwrap() + 1;
+            assert_eq!(err.line, Some(line), "{err}");
+            assert!(
+                err.message.contains("LeftStickX, LeftStickY, LeftZ"),
+                "{err}"
+            );
+            assert!(err.message.contains(hint), "{err}");
+        }
+        // The list is gilrs's own names.
+        use gilrs::Axis::*;
+        for axis in [
+            LeftStickX,
+            LeftStickY,
+            LeftZ,
+            RightStickX,
+            RightStickY,
+            RightZ,
+            DPadX,
+            DPadY,
+        ] {
+            assert!(AXIS_NAMES.contains(&format!("{axis:?}").as_str()));
+        }
     }
 
     #[test]

@@ -71,6 +71,7 @@ impl Offscreen {
                 "sample count {sample_count} is not 1 or 4"
             )));
         }
+        quiet_device_select_probe();
         let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         if let Some(b) = backends {
             descriptor.backends = b;
@@ -207,4 +208,25 @@ impl Offscreen {
         Frame::from_raw(w, h, pixels)
             .ok_or_else(|| RenderError::Readback("frame size mismatch".into()))
     }
+}
+
+/// Mesa's implicit Vulkan layer `VK_LAYER_MESA_device_select` asks the Wayland compositor
+/// which GPU drives the display; without `XDG_RUNTIME_DIR` (headless runs, CI) libwayland
+/// prints `error: XDG_RUNTIME_DIR is invalid or not set in the environment.` to stderr on
+/// every instance, although nothing failed. Offscreen rendering has no display to match, so
+/// where no Wayland session can exist the layer is switched off with its own documented
+/// switch (`NODEVICE_SELECT=1`) before the first instance. A user's explicit setting of
+/// `NODEVICE_SELECT` is kept.
+fn quiet_device_select_probe() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let runtime_dir_ok = std::env::var_os("XDG_RUNTIME_DIR")
+            .is_some_and(|d| std::path::Path::new(&d).is_absolute());
+        if !runtime_dir_ok && std::env::var_os("NODEVICE_SELECT").is_none() {
+            // SAFETY: runs once, before this process creates its first wgpu instance, so no
+            // graphics driver code is reading the environment concurrently; Rust's own
+            // environment access is serialised by std.
+            unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+        }
+    });
 }

@@ -15,7 +15,7 @@
 
 use crate::aircraft::Controls;
 use crate::config::Source;
-use crate::error::InputError;
+use crate::error::{InputError, Num};
 use serde::{Deserialize, Serialize};
 
 /// The scenario files built into the binary (name, file text).
@@ -140,13 +140,17 @@ impl Scenario {
             if !e.t_s.is_finite() || e.t_s < 0.0 || e.t_s > s.duration_s {
                 return Err(err(
                     "t_s",
-                    format!("event time {} is outside 0…{} s", e.t_s, s.duration_s),
+                    format!(
+                        "event time {} is outside 0…{} s",
+                        Num(e.t_s),
+                        Num(s.duration_s)
+                    ),
                 ));
             }
             if !e.ramp_s.is_finite() || e.ramp_s < 0.0 {
                 return Err(err(
                     "ramp_s",
-                    format!("ramp {} must be a finite time ≥ 0", e.ramp_s),
+                    format!("ramp {} must be a finite time ≥ 0", Num(e.ramp_s)),
                 ));
             }
             match (e.value, e.delta) {
@@ -157,14 +161,17 @@ impl Scenario {
                         (-1.0, 1.0)
                     };
                     if !v.is_finite() || v < lo || v > hi {
-                        return Err(err("value", format!("value {v} is outside {lo}…{hi}")));
+                        return Err(err(
+                            "value",
+                            format!("value {} is outside {lo}…{hi}", Num(v)),
+                        ));
                     }
                 }
                 (None, Some(d)) => {
                     if !d.is_finite() || d.abs() > 2.0 {
                         return Err(err(
                             "delta",
-                            format!("delta {d} must be finite and within ±2"),
+                            format!("delta {} must be finite and within ±2", Num(d)),
                         ));
                     }
                 }

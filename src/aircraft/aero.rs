@@ -1,13 +1,17 @@
 //! Aerodynamic forces and moments from non-dimensional coefficients.
 //!
 //! `CL = CL(α) + CL_δe δe + (c̄/2V)(CL_q q + CL_α̇ α̇)`, past the stall the table itself falls;
-//! `CD = CD₀ + k CL² + CD_β|β| + CD_stall·max(0, |α| − α_stall)`;
+//! `CD = CD₀ + k CL² + CD_β|β| + CD_δe|δe| + CD_stall·max(0, |α| − α_stall)`, or with a
+//! drag table `CD = CD₀ + ΔCD(α) + CD_β|β| + CD_δe|δe|` (JSBSim's CDwbh);
 //! `CY = CY_β β + CY_δr δr + (b/2V)(CY_p p + CY_r r)`;
 //! `Cl = Cl_β β + Cl_δa δa + Cl_δr δr + (b/2V)(Cl_p p + Cl_r r)`;
-//! `Cm = Cm₀ + Cm_α α + Cm_δe δe + (c̄/2V)(Cm_q q + Cm_α̇ α̇)`;
-//! `Cn = Cn_β β + Cn_δa δa + Cn_δr δr + (b/2V)(Cn_p p + Cn_r r)`.
+//! `Cm = Cm₀ + Cm_α α + k_s Cm_δe δe + (c̄/2V)(Cm_q q + Cm_α̇ α̇)`;
+//! `Cn = Cn_β β + Cn_δa δa + k_s Cn_δr δr + (b/2V)(Cn_p p + Cn_r r)`,
+//! where `k_s = q̄_s/q̄` is the slipstream ratio at the tail (1 unless the aircraft file puts
+//! the tail in the slipstream; JSBSim c172p's formulation, see [`super::propulsion`]).
 //! Lift acts normal to the velocity in the body x–z plane, drag against the velocity, side
-//! force along body y; moments about the centre of gravity in body axes.
+//! force along body y. The coefficients' moments are about the aerodynamic reference point
+//! `r_ref` (relative to the cg); about the cg `M = q̄S(b Cl, c̄ Cm, b Cn) + r_ref × F_aero`.
 
 use super::model::AircraftModel;
 use nalgebra::Vector3;
@@ -87,6 +91,7 @@ pub fn forces_and_moments(
     rates_body_radps: &Vector3<f64>,
     alpha_dot_radps: f64,
     deflections: &Deflections,
+    slipstream_ratio: f64,
 ) -> (Vector3<f64>, Vector3<f64>) {
     let a = &model.file().aero;
     let g = &model.file().geometry;
@@ -104,10 +109,17 @@ pub fn forces_and_moments(
     let cl = a.lift_alpha_table.eval(alpha)
         + a.lift_elevator_per_rad * de
         + chord_factor * (a.lift_q_per_rad * q + a.lift_alpha_dot_per_rad * alpha_dot_radps);
+    let cd_alpha = match &a.drag_alpha_table {
+        Some(table) => table.eval(alpha),
+        None => {
+            a.drag_induced_factor * cl * cl
+                + a.drag_post_stall_per_rad * (alpha.abs() - model.alpha_stall_rad()).max(0.0)
+        }
+    };
     let cd = a.drag_zero_lift
-        + a.drag_induced_factor * cl * cl
+        + cd_alpha
         + a.drag_beta_per_rad * beta.abs()
-        + a.drag_post_stall_per_rad * (alpha.abs() - model.alpha_stall_rad()).max(0.0);
+        + a.drag_elevator_per_rad * de.abs();
     let cy = a.side_beta_per_rad * beta
         + a.side_rudder_per_rad * dr
         + span_factor * (a.side_p_per_rad * p + a.side_r_per_rad * r);
@@ -117,11 +129,11 @@ pub fn forces_and_moments(
         + span_factor * (a.roll_p_per_rad * p + a.roll_r_per_rad * r);
     let c_pitch = a.pitch_zero_lift
         + a.pitch_alpha_per_rad * alpha
-        + a.pitch_elevator_per_rad * de
+        + slipstream_ratio * a.pitch_elevator_per_rad * de
         + chord_factor * (a.pitch_q_per_rad * q + a.pitch_alpha_dot_per_rad * alpha_dot_radps);
     let c_yaw = a.yaw_beta_per_rad * beta
         + a.yaw_aileron_per_rad * da
-        + a.yaw_rudder_per_rad * dr
+        + slipstream_ratio * a.yaw_rudder_per_rad * dr
         + span_factor * (a.yaw_p_per_rad * p + a.yaw_r_per_rad * r);
 
     let qs = flow.dynamic_pressure_pa * g.wing_area_m2;
@@ -131,11 +143,11 @@ pub fn forces_and_moments(
     let along_velocity = Vector3::new(ca * cb, sb, sa * cb);
     let lift_direction = Vector3::new(sa, 0.0, -ca);
     let force = qs * (-cd * along_velocity + cl * lift_direction + Vector3::new(0.0, cy, 0.0));
-    let moment = qs
-        * Vector3::new(
+    let moment =
+        qs * Vector3::new(
             g.wing_span_m * c_roll,
             g.mean_chord_m * c_pitch,
             g.wing_span_m * c_yaw,
-        );
+        ) + model.aero_reference_point_m().cross(&force);
     (force, moment)
 }

@@ -3,6 +3,14 @@
 //!
 //! `v̇ = F/m + Rᵀg − ω × v`, `ω̇ = I⁻¹(M − ω × Iω)`, `q̇ = ½ q ⊗ (0, ω)`, `ṗ = R v`,
 //! plus the engine power lag and the propeller speed (see [`super::propulsion`]).
+//! `F = F_aero + (T, 0, 0)`; `M = M_aero,cg + r_prop × (T, 0, 0) + (−s Q_e, 0, 0) − ω × h`
+//! (thrust-line offset, engine torque reaction, propeller gyroscopic moment with
+//! `h = (s I_prop 2πn, 0, 0)`; see [`super::aero`] for the reference-point transfer).
+//!
+//! What does not change within a step is computed once per step ([`StepInputs`]): air
+//! density at the step's altitude (the aircraft moves < 0.1 m vertically in a 1 ms step: a
+//! relative density change < 10⁻⁵), the surface deflections and the commanded engine power
+//! (they depend only on the controls, held constant over the step).
 //! The α̇ used by the `α̇` derivatives is taken from the previous step's derivative and held
 //! through the RK4 stages, so the equations stay explicit.
 
@@ -12,6 +20,7 @@ use super::model::AircraftModel;
 use super::propulsion;
 use crate::frames::STANDARD_GRAVITY_MPS2;
 use nalgebra::{Quaternion, SVector, UnitQuaternion, Vector3};
+use std::f64::consts::TAU;
 
 /// Pilot controls, normalised.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
@@ -67,14 +76,20 @@ mod index {
     pub const VELOCITY: usize = 3;
     /// Body velocity u (forward).
     pub const U: usize = VELOCITY;
+    /// Body velocity v (right).
+    pub const V: usize = VELOCITY + 1;
     /// Body velocity w (down).
     pub const W: usize = VELOCITY + 2;
     /// Attitude quaternion w, i, j, k (4).
     pub const QUATERNION: usize = 6;
     /// Body rates p, q, r (3).
     pub const RATES: usize = 10;
+    /// Roll rate p.
+    pub const P: usize = RATES;
     /// Pitch rate q.
     pub const Q: usize = RATES + 1;
+    /// Yaw rate r.
+    pub const R: usize = RATES + 2;
     /// Engine power (W).
     pub const ENGINE_POWER: usize = 13;
     /// Propeller speed (rev/s).
@@ -160,6 +175,11 @@ pub struct AircraftOutputs {
     pub yaw_rad: f64,
     /// Propeller thrust (N).
     pub thrust_n: f64,
+    /// Specific force at the centre of gravity, body axes: (aerodynamic + propulsive
+    /// force)/m (m/s²).
+    pub specific_force_cg_mps2: Vector3<f64>,
+    /// Engine shaft power delivered to the propeller, `Q_e·2πn` (W).
+    pub shaft_power_w: f64,
 }
 
 /// Time derivative of the state and the quantities computed on the way.
@@ -188,27 +208,73 @@ pub fn deflections(model: &AircraftModel, controls: &Controls) -> Deflections {
     }
 }
 
+/// What stays constant through one step's four derivative evaluations.
+#[derive(Debug, Clone, Copy)]
+struct StepInputs {
+    density_kgpm3: f64,
+    deflections: Deflections,
+    commanded_power_w: f64,
+}
+
+impl StepInputs {
+    fn new(model: &AircraftModel, state: &AircraftState, controls: &Controls) -> Self {
+        let density_kgpm3 = density_kgpm3(geopotential_altitude_m(state.altitude_m()));
+        StepInputs {
+            density_kgpm3,
+            deflections: deflections(model, controls),
+            commanded_power_w: propulsion::commanded_power_w(
+                model,
+                controls.throttle,
+                density_kgpm3,
+            ),
+        }
+    }
+}
+
 fn evaluate(model: &AircraftModel, state: &AircraftState, controls: &Controls) -> Evaluation {
-    let altitude = state.altitude_m();
-    let rho = density_kgpm3(geopotential_altitude_m(altitude));
+    evaluate_with(model, state, &StepInputs::new(model, state, controls))
+}
+
+fn evaluate_with(model: &AircraftModel, state: &AircraftState, k: &StepInputs) -> Evaluation {
+    let rho = k.density_kgpm3;
     let flow = Flow::from_body_velocity(&state.velocity_body_mps, rho);
     let w = state.rates_body_radps;
-    let (aero_force, aero_moment) = aero::forces_and_moments(
-        model,
-        &flow,
-        &w,
-        state.alpha_dot_radps,
-        &deflections(model, controls),
-    );
     let prop = propulsion::evaluate(
         model,
-        controls.throttle,
+        k.commanded_power_w,
         rho,
         flow.airspeed_mps,
         state.prop_speed_rps,
         state.engine_power_w,
     );
-    let force = aero_force + Vector3::new(prop.thrust_n, 0.0, 0.0);
+    let file = model.file();
+    let slipstream_ratio = if file.aero.tail_in_slipstream && flow.airspeed_mps > 1.0 {
+        let u = state.velocity_body_mps.x;
+        let vi = propulsion::induced_velocity_mps(prop.thrust_n, rho, u, model.disc_area_m2());
+        let v_s = u + 2.0 * vi;
+        v_s * v_s / (flow.airspeed_mps * flow.airspeed_mps)
+    } else {
+        1.0
+    };
+    let (aero_force, aero_moment) = aero::forces_and_moments(
+        model,
+        &flow,
+        &w,
+        state.alpha_dot_radps,
+        &k.deflections,
+        slipstream_ratio,
+    );
+    let thrust = Vector3::new(prop.thrust_n, 0.0, 0.0);
+    let force = aero_force + thrust;
+    let sense = file.propeller.rotation_sense;
+    let spin_momentum = sense * file.propeller.inertia_kgm2 * TAU * state.prop_speed_rps;
+    let propeller_moment = model.propeller_position_m().cross(&thrust)
+        + Vector3::new(
+            -sense * prop.engine_torque_nm,
+            -w.z * spin_momentum,
+            w.y * spin_momentum,
+        );
+    let aero_moment = aero_moment + propeller_moment;
     let specific_force = force / model.mass_kg();
     // One rotation matrix serves both directions (ned_from_body and its transpose).
     let ned_from_body = state.attitude.to_rotation_matrix().into_inner();
@@ -263,10 +329,19 @@ impl Aircraft {
         self.outputs_from(&ev)
     }
 
-    /// Time derivatives of (u, w, q, n) at the current state: what trim drives to zero.
-    pub(crate) fn trim_residual(&self, controls: &Controls) -> [f64; 4] {
+    /// Time derivatives of (u, v, w, p, q, r, n) at the current state: what trim drives to
+    /// zero.
+    pub(crate) fn trim_residual(&self, controls: &Controls) -> [f64; 7] {
         let d = evaluate(&self.model, &self.state, controls).derivative;
-        [d[index::U], d[index::W], d[index::Q], d[index::PROP_SPEED]]
+        [
+            d[index::U],
+            d[index::V],
+            d[index::W],
+            d[index::P],
+            d[index::Q],
+            d[index::R],
+            d[index::PROP_SPEED],
+        ]
     }
 
     fn outputs_from(&self, ev: &Evaluation) -> AircraftOutputs {
@@ -287,6 +362,9 @@ impl Aircraft {
             pitch_rad: pitch,
             yaw_rad: yaw,
             thrust_n: ev.thrust_n,
+            specific_force_cg_mps2: ev.specific_force_cg_mps2,
+            shaft_power_w: self.state.engine_power_w * self.state.prop_speed_rps * 60.0
+                / self.model.file().engine.rated_rpm,
         }
     }
 
@@ -295,13 +373,14 @@ impl Aircraft {
     pub fn step(&mut self, controls: &Controls, dt_s: f64) -> AircraftOutputs {
         let controls = controls.sanitized();
         let m = &self.model;
-        let k1_eval = evaluate(m, &self.state, &controls);
+        let inputs = StepInputs::new(m, &self.state, &controls);
+        let k1_eval = evaluate_with(m, &self.state, &inputs);
         let outputs = self.outputs_from(&k1_eval);
         let alpha_dot = self.state.alpha_dot_radps;
         let x0 = self.state.to_vector();
         let k1 = k1_eval.derivative;
         let stage = |x: StateVector| {
-            evaluate(m, &AircraftState::from_vector(&x, alpha_dot), &controls).derivative
+            evaluate_with(m, &AircraftState::from_vector(&x, alpha_dot), &inputs).derivative
         };
         let k2 = stage(x0 + k1 * (0.5 * dt_s));
         let k3 = stage(x0 + k2 * (0.5 * dt_s));

@@ -82,6 +82,11 @@ fn table_rows<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Table1, D::Error
         .map_err(serde::de::Error::custom)
 }
 
+/// An optional table (see [`table_rows`]).
+fn optional_table_rows<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Table1>, D::Error> {
+    table_rows(d).map(Some)
+}
+
 /// One aircraft data file (`aircraft/*.toml`) as written, before conversion to SI.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -135,6 +140,11 @@ pub struct GeometryFile {
     /// Pilot's head relative to the centre of gravity, body axes (x fwd, y right, z down), m.
     #[serde(deserialize_with = "crate::config::exact_array")]
     pub pilot_position_m: [f64; 3],
+    /// Aerodynamic reference point (where the coefficients' moments are taken) relative to
+    /// the centre of gravity, body axes (m); the moment about the cg is
+    /// `M_cg = M_ref + r_ref × F_aero`. Omitted: at the cg.
+    #[serde(default, deserialize_with = "crate::config::exact_array")]
+    pub aero_reference_point_m: [f64; 3],
 }
 
 /// Non-dimensional aerodynamic coefficients and stability/control derivatives. Rate
@@ -163,6 +173,21 @@ pub struct AeroCoefficients {
     pub drag_beta_per_rad: f64,
     /// Post-stall drag slope CD_stall, multiplies `max(0, |α| − α_stall)` (1/rad).
     pub drag_post_stall_per_rad: f64,
+    /// Optional drag vs angle of attack, rows `[alpha_rad, ΔCD]` (JSBSim's CDwbh): when
+    /// given it replaces the induced term `k·CL²` (and the post-stall slope), so
+    /// `CD = cd0 + ΔCD(α) + CD_β|β| + CD_δe|δe|`.
+    #[serde(default, deserialize_with = "optional_table_rows")]
+    pub drag_alpha_table: Option<Table1>,
+    /// Drag due to elevator deflection CD_δe, multiplies |δe| (1/rad); 0 if omitted.
+    #[serde(default)]
+    pub drag_elevator_per_rad: f64,
+    /// Whether the elevator and rudder sit in the propeller slipstream: their moment terms
+    /// `Cm_δe δe` and `Cn_δr δr` then use the slipstream dynamic pressure
+    /// `q̄_s = ½ρ(u + 2v_i)²` instead of `q̄` (JSBSim c172p's `qbar-induced-psf`; v_i the
+    /// actuator-disc induced velocity, see [`super::propulsion`]). Omitted: false (data
+    /// identified with power on, as Nelson's Navion derivatives, already hold it).
+    #[serde(default)]
+    pub tail_in_slipstream: bool,
     /// Side force due to sideslip CY_β (1/rad).
     pub side_beta_per_rad: f64,
     /// Side force due to rudder CY_δr (1/rad).
@@ -245,6 +270,19 @@ pub struct PropellerFile {
     /// Power coefficient C_P vs advance ratio J, rows `[J, C_P]`.
     #[serde(deserialize_with = "table_rows")]
     pub power_coefficient_table: Table1,
+    /// Propeller hub (where the thrust acts, along body x) relative to the centre of
+    /// gravity, body axes (m): thrust moment `r_prop × (T, 0, 0)`. Omitted: at the cg.
+    #[serde(default, deserialize_with = "crate::config::exact_array")]
+    pub position_m: [f64; 3],
+    /// Rotation sense: +1 clockwise seen from behind (right-hand about +x, the usual
+    /// American engine), −1 anticlockwise, 0 to leave out torque reaction and gyroscopic
+    /// moment. Omitted: +1.
+    #[serde(default = "default_sense")]
+    pub rotation_sense: f64,
+}
+
+fn default_sense() -> f64 {
+    1.0
 }
 
 /// Surface travel at full control deflection (rad).
@@ -275,6 +313,8 @@ pub struct AircraftModel {
     inertia_kgm2: Matrix3<f64>,
     inertia_inv: Matrix3<f64>,
     pilot_position_m: Vector3<f64>,
+    aero_reference_point_m: Vector3<f64>,
+    propeller_position_m: Vector3<f64>,
     elevator_max_up_rad: f64,
     elevator_max_down_rad: f64,
     aileron_max_rad: f64,
@@ -306,6 +346,21 @@ impl AircraftModel {
     /// Pilot's head relative to the cg, body axes (m).
     pub fn pilot_position_m(&self) -> &Vector3<f64> {
         &self.pilot_position_m
+    }
+
+    /// Aerodynamic reference point relative to the cg, body axes (m).
+    pub fn aero_reference_point_m(&self) -> &Vector3<f64> {
+        &self.aero_reference_point_m
+    }
+
+    /// Propeller disc area A = πD²/4 (m²).
+    pub fn disc_area_m2(&self) -> f64 {
+        std::f64::consts::PI * 0.25 * self.file.propeller.diameter_m.powi(2)
+    }
+
+    /// Propeller hub relative to the cg, body axes (m).
+    pub fn propeller_position_m(&self) -> &Vector3<f64> {
+        &self.propeller_position_m
     }
 
     /// Elevator travel up and down, aileron and rudder travel at full control (rad).
@@ -470,7 +525,46 @@ impl AircraftModel {
             0.001,
             60.0,
         )?;
+        for v in g.aero_reference_point_m {
+            c.range(
+                "geometry.aero_reference_point_m",
+                v,
+                -0.5 * g.wing_span_m,
+                0.5 * g.wing_span_m,
+            )?;
+        }
+        c.range(
+            "aero.drag_elevator_per_rad",
+            a.drag_elevator_per_rad,
+            0.0,
+            2.0,
+        )?;
+        if let Some(t) = &a.drag_alpha_table {
+            if t.max_y() > 2.0 {
+                return Err(c.error(
+                    "aero.drag_alpha_table",
+                    "drag increments are at most 2 (JSBSim c172p: 0.18)",
+                ));
+            }
+        }
         let p = &file.propeller;
+        for v in p.position_m {
+            c.range(
+                "propeller.position_m",
+                v,
+                -0.5 * g.wing_span_m,
+                0.5 * g.wing_span_m,
+            )?;
+        }
+        if ![-1.0, 0.0, 1.0].contains(&p.rotation_sense) {
+            return Err(c.error(
+                "propeller.rotation_sense",
+                format!(
+                    "rotation sense is +1 (clockwise seen from behind), −1 or 0, not {}",
+                    Num(p.rotation_sense)
+                ),
+            ));
+        }
         c.positive("propeller.diameter_m", p.diameter_m)?;
         c.range("propeller.diameter_m", p.diameter_m, 0.3, 6.0)?;
         c.range(
@@ -502,6 +596,8 @@ impl AircraftModel {
             inertia_kgm2: inertia,
             inertia_inv,
             pilot_position_m: Vector3::from(g.pilot_position_m),
+            aero_reference_point_m: Vector3::from(g.aero_reference_point_m),
+            propeller_position_m: Vector3::from(p.position_m),
             elevator_max_up_rad: k.elevator_max_up_deg.to_radians(),
             elevator_max_down_rad: k.elevator_max_down_deg.to_radians(),
             aileron_max_rad: k.aileron_max_deg.to_radians(),

@@ -7,6 +7,16 @@
 //! (a piston engine's torque is roughly constant with rpm at fixed throttle).
 //! Propeller: `J = V/(nD)`, `T = C_T(J) ρ n² D⁴`, `P_prop = C_P(J) ρ n³ D⁵`,
 //! `Q_p = P_prop/(2πn)`; shaft speed `I·2π·ṅ = Q_e − Q_p` (reference sheet §6.3).
+//!
+//! On the airframe (see [`super::dynamics`]): thrust along body x at the hub `r_prop`
+//! (moment `r_prop × (T, 0, 0)`); the engine's torque reaction `−s·Q_e` about body x
+//! (s = +1 for a propeller turning clockwise seen from behind, which rolls the aircraft
+//! left); the gyroscopic moment `−ω × h` of the propeller's angular momentum
+//! `h = (s·I·2πn, 0, 0)`.
+//!
+//! Slipstream (actuator-disc theory, as JSBSim's FGPropeller): induced velocity at the disc
+//! `v_i = ½(−u + √(u² + 2T/(ρA)))`, A = πD²/4; the fully developed slipstream moves at
+//! `u + 2v_i`, so the tail sees `q̄_s = ½ρ(u + 2v_i)²` (JSBSim c172p's `qbar-induced-psf`).
 
 use super::atmosphere::SEA_LEVEL_DENSITY_KGPM3;
 use super::model::AircraftModel;
@@ -24,6 +34,24 @@ pub struct PropulsionOutput {
     pub prop_speed_dot_rps2: f64,
     /// Time derivative of engine power (W/s).
     pub engine_power_dot_wps: f64,
+    /// Engine torque on the propeller shaft Q_e = P/(2π n_rated) (N·m); the airframe feels
+    /// its reaction.
+    pub engine_torque_nm: f64,
+}
+
+/// Actuator-disc induced velocity at the propeller disc (m/s):
+/// `v_i = ½(−u + √(u² + 2T/(ρA)))`, 0 for zero or negative thrust.
+pub fn induced_velocity_mps(
+    thrust_n: f64,
+    density_kgpm3: f64,
+    axial_speed_mps: f64,
+    disc_area_m2: f64,
+) -> f64 {
+    if thrust_n <= 0.0 {
+        return 0.0;
+    }
+    let u = axial_speed_mps.max(0.0);
+    0.5 * (-u + (u * u + 2.0 * thrust_n / (density_kgpm3 * disc_area_m2)).sqrt())
 }
 
 /// Commanded engine power (W) for a throttle setting 0…1 at an air density.
@@ -35,10 +63,12 @@ pub fn commanded_power_w(model: &AircraftModel, throttle: f64, density_kgpm3: f6
     e.max_power_w * lapse * torque_fraction
 }
 
-/// Thrust (N) and the state derivatives of the engine and propeller.
+/// Thrust (N) and the state derivatives of the engine and propeller, for the commanded
+/// power [`commanded_power_w`] (computed once per step: it depends only on throttle and
+/// air density).
 pub fn evaluate(
     model: &AircraftModel,
-    throttle: f64,
+    commanded_power_w: f64,
     density_kgpm3: f64,
     airspeed_mps: f64,
     prop_speed_rps: f64,
@@ -59,7 +89,7 @@ pub fn evaluate(
     PropulsionOutput {
         thrust_n,
         prop_speed_dot_rps2: (engine_torque_nm - prop_torque_nm) / (TAU * p.inertia_kgm2),
-        engine_power_dot_wps: (commanded_power_w(model, throttle, density_kgpm3) - engine_power_w)
-            / e.power_time_constant_s,
+        engine_power_dot_wps: (commanded_power_w - engine_power_w) / e.power_time_constant_s,
+        engine_torque_nm,
     }
 }

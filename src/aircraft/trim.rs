@@ -1,6 +1,9 @@
 //! Trim for steady, wings-level, unaccelerated flight: solve for angle of attack, elevator,
-//! throttle and propeller speed so that `u̇ = ẇ = q̇ = ṅ = 0` at the requested airspeed and
-//! altitude (pitch attitude = α, flight-path angle 0). Newton's method with a
+//! throttle, propeller speed, sideslip, aileron and rudder so that
+//! `u̇ = v̇ = ẇ = ṗ = q̇ = ṙ = ṅ = 0` at the requested airspeed and altitude (roll 0, pitch
+//! attitude = α, flight-path angle 0): aileron and rudder hold the propeller's torque
+//! reaction (and, with the thrust-line and slipstream terms, whatever else is asymmetric),
+//! a small sideslip balances the rudder's side force. Newton's method with a
 //! finite-difference Jacobian.
 
 use super::atmosphere::{density_kgpm3, geopotential_altitude_m};
@@ -8,14 +11,19 @@ use super::dynamics::{Aircraft, AircraftState, Controls};
 use super::model::AircraftModel;
 use super::propulsion::commanded_power_w;
 use crate::error::{Approx, InputError, Num};
-use nalgebra::{Matrix4, UnitQuaternion, Vector3, Vector4};
+use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
+
+/// Trim unknowns: α (rad), elevator, throttle, propeller speed (rev/s), β (rad), aileron,
+/// rudder (normalised commands).
+type Unknowns = SVector<f64, 7>;
 
 /// A trimmed start: the state and the controls that hold it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Trim {
     /// The trimmed state (wings level, flight-path angle 0).
     pub state: AircraftState,
-    /// The controls that hold it (elevator and throttle; aileron and rudder centred).
+    /// The controls that hold it (elevator, throttle, and the aileron and rudder against the
+    /// propeller torque).
     pub controls: Controls,
 }
 
@@ -23,16 +31,16 @@ fn state_for(
     model: &AircraftModel,
     airspeed_mps: f64,
     altitude_m: f64,
-    x: &Vector4<f64>,
+    x: &Unknowns,
 ) -> AircraftState {
-    let (alpha, throttle, prop_speed) = (x[0], x[2], x[3]);
+    let (alpha, throttle, prop_speed, beta) = (x[0], x[2], x[3], x[4]);
     let rho = density_kgpm3(geopotential_altitude_m(altitude_m));
     AircraftState {
         position_ned_m: Vector3::new(0.0, 0.0, -altitude_m),
         velocity_body_mps: Vector3::new(
-            airspeed_mps * alpha.cos(),
-            0.0,
-            airspeed_mps * alpha.sin(),
+            airspeed_mps * alpha.cos() * beta.cos(),
+            airspeed_mps * beta.sin(),
+            airspeed_mps * alpha.sin() * beta.cos(),
         ),
         attitude: UnitQuaternion::from_euler_angles(0.0, alpha, 0.0),
         rates_body_radps: Vector3::zeros(),
@@ -42,25 +50,20 @@ fn state_for(
     }
 }
 
-fn controls_for(x: &Vector4<f64>) -> Controls {
+fn controls_for(x: &Unknowns) -> Controls {
     Controls {
         throttle: x[2],
         elevator: x[1],
-        aileron: 0.0,
-        rudder: 0.0,
+        aileron: x[5],
+        rudder: x[6],
     }
 }
 
-fn residual(
-    model: &AircraftModel,
-    airspeed_mps: f64,
-    altitude_m: f64,
-    x: &Vector4<f64>,
-) -> Vector4<f64> {
+fn residual(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64, x: &Unknowns) -> Unknowns {
     let aircraft = Aircraft::new(model.clone(), state_for(model, airspeed_mps, altitude_m, x));
     let r = aircraft.trim_residual(&controls_for(x));
     // Scale the propeller equation so every residual is of similar size.
-    Vector4::new(r[0], r[1], r[2], r[3] * 0.1)
+    Unknowns::from([r[0], r[1], r[2], r[3], r[4], r[5], r[6] * 0.1])
 }
 
 /// Why no steady level flight exists at the requested airspeed and altitude. Each says the
@@ -196,10 +199,11 @@ enum Fail {
     NoConvergence,
 }
 
-/// Newton's method for `(α, elevator, throttle, propeller speed)`, unconstrained.
-fn solve(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Vector4<f64>, Fail> {
+/// Newton's method for `(α, elevator, throttle, propeller speed, β, aileron, rudder)`,
+/// unconstrained.
+fn solve(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Unknowns, Fail> {
     let rated_rps = model.file().engine.rated_rpm / 60.0;
-    let mut x = Vector4::new(0.05, 0.0, 0.5, 0.8 * rated_rps);
+    let mut x = Unknowns::from([0.05, 0.0, 0.5, 0.8 * rated_rps, 0.0, 0.0, 0.0]);
     // Residual evaluation clones the model; trim runs once per run, so this is cheap enough.
     for _ in 0..100 {
         let r = residual(model, airspeed_mps, altitude_m, &x);
@@ -209,9 +213,9 @@ fn solve(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Ve
         if r.amax() < 1e-11 {
             return Ok(x);
         }
-        let mut jac = Matrix4::zeros();
-        let steps = [1e-7, 1e-7, 1e-7, 1e-5];
-        for j in 0..4 {
+        let mut jac = SMatrix::<f64, 7, 7>::zeros();
+        let steps = [1e-7, 1e-7, 1e-7, 1e-5, 1e-7, 1e-7, 1e-7];
+        for j in 0..7 {
             let mut xp = x;
             let mut xm = x;
             xp[j] += steps[j];
@@ -225,8 +229,8 @@ fn solve(model: &AircraftModel, airspeed_mps: f64, altitude_m: f64) -> Result<Ve
             return Err(Fail::Singular);
         };
         // Damped step: never move α by more than 0.05 rad or a control by more than 0.2.
-        let limits = [0.05, 0.2, 0.2, 5.0];
-        let scale = (0..4)
+        let limits = [0.05, 0.2, 0.2, 5.0, 0.05, 0.2, 0.2];
+        let scale = (0..7)
             .map(|i| (limits[i] / dx[i].abs().max(1e-300)).min(1.0))
             .fold(1.0, f64::min);
         x += dx * scale;
@@ -252,7 +256,7 @@ fn check(
     model: &AircraftModel,
     airspeed_mps: f64,
     altitude_m: f64,
-    x: &Vector4<f64>,
+    x: &Unknowns,
     stall_mps: f64,
 ) -> Result<(), TrimError> {
     let (alpha, elevator, throttle, prop) = (x[0], x[1], x[2], x[3]);

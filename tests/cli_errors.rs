@@ -555,6 +555,24 @@ fn trim_failures_name_the_scenario_line_and_the_cause() {
         !err.contains("Jacobian") && !err.contains("needs throttle"),
         "{err}"
     );
+    // Just above the lift table's stall speed but below the slowest level flight.
+    let f = write(&dir, "nearstall.toml", &scenario(25.5));
+    expect_named(
+        &["run", &f, "--out", &out],
+        &[
+            "nearstall.toml:4",
+            "below the slowest steady level flight",
+            "stall speed",
+        ],
+    );
+    // Above the ceiling: the altitude, not the aircraft, is at fault.
+    let high = scenario(100.0).replace("altitude_m = 1000.0", "altitude_m = 19000.0");
+    let f = write(&dir, "high.toml", &high);
+    let err = expect_named(
+        &["run", &f, "--out", &out],
+        &["high.toml:4", "ceiling", "trim.altitude_m"],
+    );
+    assert!(!err.contains("c172"), "{err}");
     // The elevator at its limit names the aircraft file's [controls] field.
     let ac = include_str!("../aircraft/c172.toml")
         .replace("elevator_max_up_deg = 28.0", "elevator_max_up_deg = 0.2");

@@ -136,6 +136,35 @@ pub enum TrimError {
         /// Its value (deg).
         limit_deg: f64,
     },
+    /// Above the stall speed by the lift table, yet slower than the slowest steady level
+    /// flight the full model finds (thrust, elevator lift and drag near the stall).
+    #[error(
+        "{} m/s is below the slowest steady level flight at {} m (about {} m/s; the 1 g stall \
+         speed from the lift table is about {} m/s)",
+        Num(*airspeed_mps), Num(*altitude_m), Approx(*min_mps), Approx(*stall_mps)
+    )]
+    BelowMinimumSpeed {
+        /// Requested airspeed (m/s).
+        airspeed_mps: f64,
+        /// Requested altitude (m).
+        altitude_m: f64,
+        /// The slowest level flight found (m/s).
+        min_mps: f64,
+        /// Stall speed at that altitude, 1 g, power off (m/s).
+        stall_mps: f64,
+    },
+    /// Above the aircraft's ceiling: no level flight at this altitude, though there is lower.
+    #[error(
+        "no steady level flight exists at {} m: that is above the aircraft's ceiling (it flies \
+         level at {} m); lower trim.altitude_m",
+        Num(*altitude_m), Num(*flies_at_m)
+    )]
+    AboveCeiling {
+        /// Requested altitude (m).
+        altitude_m: f64,
+        /// An altitude where it does fly level (m).
+        flies_at_m: f64,
+    },
     /// No steady level flight at any airspeed: the aircraft's coefficients cannot balance.
     #[error(
         "no steady level flight exists at any airspeed between {} and {} m/s at {} m: the \
@@ -396,20 +425,60 @@ fn diagnose(
     {
         return control_limit(model, airspeed_mps, elevator);
     }
-    let slow = (1.3 * stall_mps).min(airspeed_mps);
-    if !feasible(model, slow, altitude_m, stall_mps) {
-        // Slightly faster starts help an aircraft with a high stall margin.
-        let faster = (1.6 * stall_mps).min(airspeed_mps);
-        if !feasible(model, faster, altitude_m, stall_mps) {
-            return failure.unwrap_or(TrimError::NoTrim {
-                from_mps: slow,
-                to_mps: airspeed_mps,
+    // A reference speed that trims at this altitude, well above the stall.
+    let reference = [1.3, 1.6, 2.0, 2.5]
+        .map(|k| k * stall_mps)
+        .into_iter()
+        .find(|&v| feasible(model, v, altitude_m, stall_mps));
+    let Some(reference) = reference else {
+        // None: above the ceiling if the aircraft flies lower down, else the aircraft.
+        let low_m = 1000.0f64.min(altitude_m);
+        let low_stall = stall_speed_mps(model, low_m);
+        if low_m < altitude_m
+            && [1.3, 1.6, 2.0]
+                .into_iter()
+                .any(|k| feasible(model, k * low_stall, low_m, low_stall))
+        {
+            return TrimError::AboveCeiling {
                 altitude_m,
-            });
+                flies_at_m: low_m,
+            };
         }
-        return above_max(model, airspeed_mps, altitude_m, stall_mps, faster, failure);
+        return failure.unwrap_or(TrimError::NoTrim {
+            from_mps: 1.3 * stall_mps,
+            to_mps: 2.5 * stall_mps,
+            altitude_m,
+        });
+    };
+    if airspeed_mps < reference {
+        // Slower than a speed that trims: find the slowest that does.
+        let (mut lo, mut hi) = (airspeed_mps, reference);
+        for _ in 0..30 {
+            if hi - lo < 0.05 {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            if feasible(model, mid, altitude_m, stall_mps) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        return TrimError::BelowMinimumSpeed {
+            airspeed_mps,
+            altitude_m,
+            min_mps: (hi * 10.0).ceil() / 10.0,
+            stall_mps,
+        };
     }
-    above_max(model, airspeed_mps, altitude_m, stall_mps, slow, failure)
+    above_max(
+        model,
+        airspeed_mps,
+        altitude_m,
+        stall_mps,
+        reference,
+        failure,
+    )
 }
 
 /// The speed is above the highest feasible level speed: find it by bisection from `lo`.

@@ -20,7 +20,12 @@ fn every_applied_pose_is_inside_the_legs_limits_and_never_limited() {
         let lane = &result.lanes[0];
         let mut worst_stroke: f64 = 0.0;
         for r in &lane.rows {
-            assert!(check(&rig, &r.pose).is_ok(), "{scenario}: {:?} at {}", r.pose, r.t_s);
+            assert!(
+                check(&rig, &r.pose).is_ok(),
+                "{scenario}: {:?} at {}",
+                r.pose,
+                r.t_s
+            );
             assert!(!r.limited, "{scenario}: limiter acted at {} s", r.t_s);
             let mid = 0.5 * (rig.leg_min_m + rig.leg_max_m);
             let half = 0.5 * (rig.leg_max_m - rig.leg_min_m);
@@ -46,10 +51,16 @@ fn adversarial(k: usize) -> MotionSample {
         1 => sample([-8.0, 8.0, g - 8.0], [-1.0, 1.0, -1.0]),
         2 => sample([1e30, -1e30, 1e30], [1e30, -1e30, 1e30]),
         3 => sample([f64::NAN, 0.0, f64::NAN], [f64::NAN, f64::NAN, 0.0]),
-        4 => sample([f64::INFINITY, f64::NEG_INFINITY, g], [f64::INFINITY, 0.0, 0.0]),
+        4 => sample(
+            [f64::INFINITY, f64::NEG_INFINITY, g],
+            [f64::INFINITY, 0.0, 0.0],
+        ),
         5 => {
             let s = if k % 2 == 0 { 1.0 } else { -1.0 };
-            sample([5.0 * s, -5.0 * s, g + 5.0 * s], [0.8 * s, -0.8 * s, 0.8 * s])
+            sample(
+                [5.0 * s, -5.0 * s, g + 5.0 * s],
+                [0.8 * s, -0.8 * s, 0.8 * s],
+            )
         }
         6 => sample([0.0, 0.0, g], [0.0, 0.0, 0.0]),
         _ => sample([3.0, 2.0, g - 4.0], [0.3, 0.2, -0.5]),
@@ -71,7 +82,9 @@ fn adversarial_input_never_reaches_the_platform() {
 
 fn drive(mpc: &mut Mpc, n: usize) -> Vec<Pose> {
     mpc.reset(&MotionSample::AT_REST);
-    (0..n).map(|k| mpc.step(&adversarial(k + 700 * 7)).pose).collect()
+    (0..n)
+        .map(|k| mpc.step(&adversarial(k + 700 * 7)).pose)
+        .collect()
 }
 
 #[test]
@@ -99,7 +112,10 @@ fn a_failing_solver_falls_back_to_the_previous_plan_then_to_neutral() {
     let mut good = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
     good.reset(&MotionSample::AT_REST);
     for k in 0..3000 {
-        good.step(&sample([3.0, 2.0, -9.80665 - 3.0], [0.0, 0.0, 0.2 * ((k / 500) % 2) as f64]));
+        good.step(&sample(
+            [3.0, 2.0, -9.80665 - 3.0],
+            [0.0, 0.0, 0.2 * ((k / 500) % 2) as f64],
+        ));
     }
     assert_eq!(good.counters().failed_solves, 0);
     // Non-finite data into the QP fails the solve (the inputs are sanitised first, so this
@@ -116,15 +132,27 @@ fn the_solver_reports_non_finite_data_and_iteration_limits() {
     let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.0]);
     let mut s = QpSolver::new(&p, &a, 50);
     let x = s
-        .solve(&DVector::from_vec(vec![-3.0, 1.0]), &DVector::from_vec(vec![1.0, 1.0]))
+        .solve(
+            &DVector::from_vec(vec![-3.0, 1.0]),
+            &DVector::from_vec(vec![1.0, 1.0]),
+        )
         .unwrap();
-    assert!((x[0] - 1.0).abs() < 1e-5 && (x[1] + 1.0).abs() < 1e-5, "{x:?}");
-    let bad = s.solve(&DVector::from_vec(vec![f64::NAN, 1.0]), &DVector::from_vec(vec![1.0, 1.0]));
+    assert!(
+        (x[0] - 1.0).abs() < 1e-5 && (x[1] + 1.0).abs() < 1e-5,
+        "{x:?}"
+    );
+    let bad = s.solve(
+        &DVector::from_vec(vec![f64::NAN, 1.0]),
+        &DVector::from_vec(vec![1.0, 1.0]),
+    );
     assert_eq!(bad, Err(SolveFailure::NotFinite));
     // x ≤ −1 and −x ≤ −1 together: infeasible.
     let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, -1.0, 0.0]);
     let mut s = QpSolver::new(&p, &a, 50);
-    let r = s.solve(&DVector::from_vec(vec![0.0, 0.0]), &DVector::from_vec(vec![-1.0, -1.0]));
+    let r = s.solve(
+        &DVector::from_vec(vec![0.0, 0.0]),
+        &DVector::from_vec(vec![-1.0, -1.0]),
+    );
     assert_eq!(r, Err(SolveFailure::NotSolved));
 }
 
@@ -150,7 +178,11 @@ fn descent_pitches_the_nose_down_and_recovers() {
     let pitch = |r: &washout::pipeline::Row| r.pose.pitch_rad;
     let before = at(rows, 9.9, pitch);
     let dip = min_of(rows, 10.0, 16.0, pitch);
-    eprintln!("descent pitch: {:.3}° before, dip {:.3}°", before.to_degrees(), dip.to_degrees());
+    eprintln!(
+        "descent pitch: {:.3}° before, dip {:.3}°",
+        before.to_degrees(),
+        dip.to_degrees()
+    );
     assert!(before - dip > 0.1f64.to_radians(), "{before} → {dip}");
     let t_dip = rows
         .iter()
@@ -159,7 +191,10 @@ fn descent_pitches_the_nose_down_and_recovers() {
         .unwrap()
         .t_s;
     let recovered = max_of(rows, t_dip, t_dip + 8.0, pitch);
-    assert!(recovered > dip + 0.5 * (before - dip), "{dip} → {recovered}");
+    assert!(
+        recovered > dip + 0.5 * (before - dip),
+        "{dip} → {recovered}"
+    );
 }
 
 #[test]
@@ -192,6 +227,12 @@ fn preview_sees_a_step_coming_and_moves_before_it() {
     let causal = run(false);
     let preview = run(true);
     let moved = |p: &Pose| p.x_m.abs() + p.pitch_rad.abs();
-    assert!(moved(&causal[step_at - 1]) < 1e-9, "causal moves before the step");
-    assert!(moved(&preview[step_at - 1]) > 1e-4, "preview does not anticipate");
+    assert!(
+        moved(&causal[step_at - 1]) < 1e-9,
+        "causal moves before the step"
+    );
+    assert!(
+        moved(&preview[step_at - 1]) > 1e-4,
+        "preview does not anticipate"
+    );
 }

@@ -278,7 +278,11 @@ impl Mpc {
             p.scale,
             p.specific_force_limit_mps2,
         );
-        let w = scale_rates(&input.rates_radps, p.rotational_scale, p.angular_rate_limit_radps);
+        let w = scale_rates(
+            &input.rates_radps,
+            p.rotational_scale,
+            p.angular_rate_limit_radps,
+        );
         [
             DVector::from_vec(vec![f.x, w.y]),
             DVector::from_vec(vec![f.y, w.x]),
@@ -374,11 +378,19 @@ impl CueingAlgorithm for Mpc {
             match ch.model.kind {
                 ChannelKind::Surge | ChannelKind::Sway => {
                     // Static optimum of q_f (K(r − σgθ))² + w_t θ² within the angle bound.
-                    let sigma = if ch.model.kind == ChannelKind::Surge { 1.0 } else { -1.0 };
+                    let sigma = if ch.model.kind == ChannelKind::Surge {
+                        1.0
+                    } else {
+                        -1.0
+                    };
                     let kq = p.q_force * p.otolith.gain * p.otolith.gain;
                     let theta = kq * sigma * g * r[0] / (kq * g * g + p.w_tilt.max(1e-12));
                     let bound = ch.model.state_bounds[2].bound;
-                    let theta = if theta.is_finite() { theta.clamp(-bound, bound) } else { 0.0 };
+                    let theta = if theta.is_finite() {
+                        theta.clamp(-bound, bound)
+                    } else {
+                        0.0
+                    };
                     ch.z[2] = theta;
                     // Pose translation at neutral: x_h = −lever·θ.
                     let lever = ch.model.pose_rows[0].1[2];
@@ -399,7 +411,7 @@ impl CueingAlgorithm for Mpc {
 
     fn step(&mut self, input: &MotionSample) -> CueOutput {
         self.reference_now = self.references(input);
-        if self.step_count % self.steps_per_control == 0 {
+        if self.step_count.is_multiple_of(self.steps_per_control) {
             self.solve_all();
         }
         self.step_count += 1;

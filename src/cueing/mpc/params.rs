@@ -167,6 +167,10 @@ impl MpcParams {
     /// Grid steps in the horizon (at least 2, at most 200).
     pub fn steps(&self) -> usize {
         let n = (self.horizon_s / self.grid_s).round();
-        if n.is_finite() { (n as usize).clamp(2, 200) } else { 20 }
+        if n.is_finite() {
+            (n as usize).clamp(2, 200)
+        } else {
+            20
+        }
     }
 }

@@ -42,7 +42,8 @@ fn along(j: usize, v: f64) -> Pose {
 fn single_axis_range(rig: &Rig, j: usize) -> f64 {
     let mut best = f64::INFINITY;
     for sign in [1.0, -1.0] {
-        let (mut lo, mut hi) = (0.0, if j < 3 { 1.0 } else { 1.0 });
+        // 1 m and 1 rad are outside every rig this project models.
+        let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..50 {
             let mid = 0.5 * (lo + hi);
             if check(rig, &along(j, sign * mid)).is_ok() {
@@ -72,7 +73,13 @@ impl WorkspaceBox {
     /// The box for `rig` with the per-DOF shares (x, y, z, roll, pitch, yaw; each ≥ 0).
     pub fn new(rig: &Rig, share: [f64; 6]) -> WorkspaceBox {
         let single_axis: [f64; 6] = std::array::from_fn(|j| single_axis_range(rig, j));
-        let share = share.map(|s| if s.is_finite() { s.clamp(0.0, 1.0) } else { 0.0 });
+        let share = share.map(|s| {
+            if s.is_finite() {
+                s.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        });
         let at = |s: f64| -> [f64; 6] { std::array::from_fn(|j| s * share[j] * single_axis[j]) };
         let (mut lo, mut hi) = (0.0, 1.0);
         if grid_ok(rig, &at(1.0)) {
@@ -88,15 +95,13 @@ impl WorkspaceBox {
             }
         }
         let half_width = at(lo * BOX_SAFETY);
-        let mut jac = [[0.0; 6]; 6];
         let h = 1e-6;
-        for (j, col) in (0..6).zip(0..6) {
-            let lp = inverse(rig, &along(col, h));
-            let lm = inverse(rig, &along(col, -h));
-            for i in 0..6 {
-                jac[i][j] = ((lp[i] - lm[i]) / (2.0 * h)).abs();
-            }
-        }
+        let columns: [[f64; 6]; 6] = std::array::from_fn(|j| {
+            let (lp, lm) = (inverse(rig, &along(j, h)), inverse(rig, &along(j, -h)));
+            std::array::from_fn(|i| ((lp[i] - lm[i]) / (2.0 * h)).abs())
+        });
+        // Row i, column j: |∂L_i/∂q_j|.
+        let jac: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| columns[j][i]));
         WorkspaceBox {
             half_width,
             single_axis,

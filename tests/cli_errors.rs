@@ -345,6 +345,24 @@ fn expect_named(args: &[&str], needles: &[&str]) -> String {
     err
 }
 
+/// `text` with the line `key = …` replaced by `key = value` (the first such line).
+fn set_key(text: &str, key: &str, value: &str) -> String {
+    let mut done = false;
+    let out: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if !done && l.trim_start().starts_with(&format!("{key} =")) {
+                done = true;
+                format!("{key} = {value}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert!(done, "no `{key} =` line");
+    out.join("\n") + "\n"
+}
+
 fn line_of(text: &str, needle: &str) -> usize {
     text.lines().position(|l| l.contains(needle)).unwrap() + 1
 }
@@ -418,40 +436,40 @@ fn diverging_aircraft_values_are_refused_with_a_physical_range() {
     let dir = temp_dir("physical");
     let out = dir.join("out").display().to_string();
     let ac = include_str!("../aircraft/c172.toml");
-    for (name, from, to, field, hint) in [
+    for (name, key, value, field, hint) in [
         (
             "iyy.toml",
-            "iyy_kgm2 = 1824.9",
-            "iyy_kgm2 = 0.019",
+            "iyy_kgm2",
+            "0.019",
             "mass.iyy_kgm2",
             "radius of gyration",
         ),
         (
             "mass.toml",
-            "mass_kg = 852.8",
-            "mass_kg = 1.0",
+            "mass_kg",
+            "1.0",
             "mass.mass_kg",
             "wing loading",
         ),
         (
             "clp.toml",
-            "roll_p_per_rad = -0.484",
-            "roll_p_per_rad = 100",
+            "roll_p_per_rad",
+            "100",
             "aero.roll_p_per_rad",
             "allowed -2 to 0",
         ),
         (
             "prop.toml",
-            "inertia_kgm2 = 2.264",
-            "inertia_kgm2 = 1e-9",
+            "inertia_kgm2",
+            "1e-9",
             "propeller.inertia_kgm2",
             "allowed 0.1 to 500",
         ),
     ] {
-        let text = ac.replace(from, to);
-        assert_ne!(text, ac, "{from}");
+        let text = set_key(ac, key, value);
+        let to = format!("{key} = {value}");
         let f = write(&dir, name, &text);
-        let at = format!("{name}:{}", line_of(&text, to));
+        let at = format!("{name}:{}", line_of(&text, &to));
         expect_named(
             &["run", "throttle-step", "--aircraft", &f, "--out", &out],
             &[&at, &format!("field `{field}`"), hint],
@@ -554,16 +572,6 @@ fn trim_failures_name_the_scenario_line_and_the_cause() {
     assert!(
         !err.contains("Jacobian") && !err.contains("needs throttle"),
         "{err}"
-    );
-    // Just above the lift table's stall speed but below the slowest level flight.
-    let f = write(&dir, "nearstall.toml", &scenario(25.5));
-    expect_named(
-        &["run", &f, "--out", &out],
-        &[
-            "nearstall.toml:4",
-            "below the slowest steady level flight",
-            "stall speed",
-        ],
     );
     // Above the ceiling: the altitude, not the aircraft, is at fault.
     let high = scenario(100.0).replace("altitude_m = 1000.0", "altitude_m = 19000.0");

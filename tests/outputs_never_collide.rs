@@ -198,10 +198,21 @@ fn an_aircraft_that_diverges_in_trimmed_flight_is_bad_input() {
     let text = include_str!("../aircraft/c172.toml");
     // Every value within its physical range (the loader refuses e.g. roll_p_per_rad = +100),
     // but the pitch mode is too stiff for a 100 Hz step: only the pre-flight check sees it.
-    let bad = text
-        .replace("iyy_kgm2 = 1824.9", "iyy_kgm2 = 170.0")
-        .replace("pitch_alpha_per_rad = -1.8", "pitch_alpha_per_rad = -10.0")
-        .replace("pitch_q_per_rad = -12.4", "pitch_q_per_rad = -100.0");
+    let set = |text: &str, key: &str, value: &str| -> String {
+        text.lines()
+            .map(|l| {
+                if l.starts_with(&format!("{key} =")) {
+                    format!("{key} = {value}")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let bad = set(text, "iyy_kgm2", "170.0");
+    let bad = set(&bad, "pitch_alpha_per_rad", "-10.0");
+    let bad = set(&bad, "pitch_q_per_rad", "-100.0");
     assert_ne!(bad, text);
     let f = write(&dir, "unstable.toml", &bad);
     let out = dir.join("out");

@@ -539,13 +539,13 @@ impl AircraftModel {
             0.0,
             2.0,
         )?;
-        if let Some(t) = &a.drag_alpha_table {
-            if t.max_y() > 2.0 {
-                return Err(c.error(
-                    "aero.drag_alpha_table",
-                    "drag increments are at most 2 (JSBSim c172p: 0.18)",
-                ));
-            }
+        if let Some(t) = &a.drag_alpha_table
+            && t.max_y() > 2.0
+        {
+            return Err(c.error(
+                "aero.drag_alpha_table",
+                "drag increments are at most 2 (JSBSim c172p: 0.18)",
+            ));
         }
         let p = &file.propeller;
         for v in p.position_m {

@@ -142,3 +142,61 @@ fn fly_window_on_a_replayed_recording() {
         assert_rig_and_plots(&img);
     }
 }
+
+#[test]
+fn fly_with_a_rig_sends_only_park_frames_until_engage() {
+    // The decimal16 profile pointed at a socket of this test.
+    let listener = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    listener
+        .set_read_timeout(Some(std::time::Duration::from_millis(200)))
+        .unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let dir = std::env::temp_dir().join(format!("washout-window-rig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let profile = include_str!("../rigs/decimal16.toml").replace(
+        "transport = \"udp:127.0.0.1:4123\"",
+        &format!("transport = \"udp:127.0.0.1:{port}\""),
+    );
+    let profile_path = dir.join("test-rig.toml");
+    std::fs::write(&profile_path, profile).unwrap();
+    let receiver = std::thread::spawn(move || {
+        let mut frames = Vec::new();
+        let mut buf = [0u8; 256];
+        let mut quiet = 0;
+        // Until the window has closed: 3 s without a frame after the first one.
+        while quiet < 15 || frames.is_empty() && quiet < 600 {
+            match listener.recv(&mut buf) {
+                Ok(n) => {
+                    frames.push(String::from_utf8_lossy(&buf[..n]).into_owned());
+                    quiet = 0;
+                }
+                Err(_) => quiet += 1,
+            }
+        }
+        frames
+    });
+    let img = fly_screenshot(
+        "rig",
+        &[
+            "--cueing",
+            "classical",
+            "--rig",
+            profile_path.to_str().unwrap(),
+        ],
+    );
+    let frames = receiver.join().unwrap();
+    if img.is_none() {
+        return;
+    }
+    assert!(
+        frames.len() > 100,
+        "{} frames at 100 Hz over 5 s",
+        frames.len()
+    );
+    // Park is every leg at its minimum: 0 of 65535, and nothing else is ever sent.
+    assert!(
+        frames.iter().all(|f| f == "0,0,0,0,0,0\n"),
+        "a frame other than park before Engage: {:?}",
+        frames.iter().find(|f| *f != "0,0,0,0,0,0\n")
+    );
+}

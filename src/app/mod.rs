@@ -14,6 +14,8 @@ pub mod params_ui;
 pub mod plot_range;
 pub mod plots;
 pub mod recordings;
+pub mod rig_link;
+pub mod rig_panel;
 pub mod rig_view;
 pub mod scripted_exit;
 pub mod session;

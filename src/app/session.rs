@@ -127,7 +127,7 @@ pub enum SessionSource {
     /// The built-in aircraft, flown by the pilot or a scenario.
     Aircraft(Box<AircraftSource>),
     /// A live simulator or a replayed recording.
-    Live(LiveSource),
+    Live(Box<LiveSource>),
 }
 
 impl MotionSource for SessionSource {
@@ -328,7 +328,7 @@ impl LiveSession {
             }
         };
         let specs: Vec<AlgorithmSpec> = self.lanes().map(|(s, _)| s.clone()).collect();
-        let source = SessionSource::Live(LiveSource::new(spec.to_spec(), timing));
+        let source = SessionSource::Live(Box::new(LiveSource::new(spec.to_spec(), timing)));
         let flight = Flight::new(source, self.rig().clone(), &specs, self.dt_s())?;
         self.replace_flight(flight, specs.len());
         self.live = Some(LiveConnection {

@@ -5,6 +5,7 @@
 use super::algorithms::AlgorithmsPanel;
 use super::metrics_table::MetricsTable;
 use super::palette;
+use super::rig_panel::RigPanel;
 use super::session::{LiveSession, LiveView};
 use super::source_picker::SourcePicker;
 use super::status::Status;
@@ -19,14 +20,18 @@ const M_PER_FT: f64 = 0.3048;
 pub struct SidePanel {
     metrics: MetricsTable,
     source: SourcePicker,
+    /// The rig output.
+    pub rig: RigPanel,
 }
 
 impl SidePanel {
-    /// A panel whose source selector shows the session's source.
-    pub fn new(session: &LiveSession) -> Self {
+    /// A panel whose source selector shows the session's source, with the rig output
+    /// `rig_profile` connected (parked) when given.
+    pub fn new(session: &LiveSession, rig_profile: Option<&str>, status: &mut Status) -> Self {
         SidePanel {
             metrics: MetricsTable::default(),
             source: SourcePicker::for_session(session),
+            rig: RigPanel::new(rig_profile, session.rig(), status),
         }
     }
 
@@ -52,6 +57,10 @@ impl SidePanel {
         ui.separator();
         ui.heading("Algorithms");
         AlgorithmsPanel.ui(ui, session, status);
+        ui.separator();
+        egui::CollapsingHeader::new(egui::RichText::new("Rig output").heading())
+            .default_open(true)
+            .show(ui, |ui| self.rig.ui(ui, session.rig(), status));
         changed
     }
 }

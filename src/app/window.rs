@@ -33,6 +33,8 @@ pub struct FlyOptions {
     pub fresh: bool,
     /// Algorithms given on the command line (override the stored ones).
     pub cueing_given: bool,
+    /// Rig output profile to connect at start (parked until Engage).
+    pub rig_profile: Option<String>,
 }
 
 /// The app: the session, the input, the panels.
@@ -81,7 +83,7 @@ impl WashoutApp {
         }
         let mut mapper = InputMapper::new(options.controls, session.trim().controls);
         let joystick = Joystick::new(&mut mapper);
-        let side_panel = SidePanel::new(&session);
+        let side_panel = SidePanel::new(&session, options.rig_profile.as_deref(), &mut status);
         WashoutApp {
             session,
             mapper,
@@ -122,6 +124,8 @@ impl eframe::App for WashoutApp {
         let keys = keyboard::keys(&ctx);
         let controls = self.mapper.update(&keys, wall_dt.min(MAX_CATCH_UP_S));
         self.session.advance(wall_dt, controls);
+        self.side_panel.rig.keys(&ctx);
+        self.side_panel.rig.feed(&self.session);
 
         // Panels draw no background of their own: the window's clear colour is the panel
         // colour. On a software rasterizer each full-window fill costs about 12 ms a frame.

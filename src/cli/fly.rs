@@ -72,6 +72,11 @@ pub struct FlyArgs {
     /// `xplane[:HOST:PORT]` or `replay:FILE.csv`. The window's Source selector does the same.
     #[arg(long)]
     source: Option<String>,
+    /// Connect a motion rig through this output profile (`rigs/*.toml` name or a file); it
+    /// stays parked until Engage is pressed in the Rig panel (E-STOP: the button, Space or
+    /// Esc).
+    #[arg(long)]
+    rig: Option<String>,
 }
 
 #[derive(Parser)]
@@ -126,6 +131,7 @@ pub fn fly(args: FlyArgs) -> Result<ExitCode> {
         screenshot: args.screenshot,
         fresh: args.fresh,
         cueing_given,
+        rig_profile: args.rig.clone(),
     })
     .map_err(|e| Error::internal(format!("the window failed: {e}")))?;
     Ok(ExitCode::SUCCESS)

@@ -14,10 +14,12 @@ use std::time::{Duration, Instant};
 use washout::cueing::parse_list;
 use washout::error::{Error, InputError, Result};
 use washout::outdir::OutDir;
+use washout::pipeline::RowSink;
 use washout::pipeline::{Flight, Rates, Row, Termination};
 use washout::platform::Rig;
 use washout::rig::{RigOutput, RigState};
-use washout::scenario::recorder::{self, RunInfo};
+use washout::scenario::lane_csv::LaneCsvFiles;
+use washout::scenario::recorder::RunInfo;
 use washout::sources::{LiveLink, LiveSource, LiveTiming, SourceSpec};
 
 /// Arguments of `live`.
@@ -166,7 +168,14 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         rates.dt_s(),
     )?;
     let decimation = rates.decimation() as u64;
-    let mut logs: Vec<Vec<Row>> = vec![Vec::new(); specs.len()];
+    // --record streams each logged row to its staged CSV (memory stays flat however long
+    // the session); a write error (a full disk) ends the session with that error.
+    let mut csv = match out.as_mut() {
+        Some(out) => Some(LaneCsvFiles::stage(out, &specs)?),
+        None => None,
+    };
+    let mut counted: Vec<u64> = vec![0; specs.len()];
+    let mut record_error: Option<Error> = None;
     let interactive = std::io::stderr().is_terminal();
     let status_every = Duration::from_millis(if interactive { 250 } else { 10_000 });
     let start = Instant::now();
@@ -207,9 +216,17 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         while flight.steps() < target {
             let index = flight.steps();
             let Ok(step) = flight.step() else { break };
-            if index % decimation == 0 && out.is_some() {
-                for (log, row) in logs.iter_mut().zip(step.rows) {
-                    log.push(*row);
+            if index % decimation == 0
+                && let Some(sink) = csv.as_mut()
+                && record_error.is_none()
+            {
+                for (lane, row) in step.rows.iter().enumerate() {
+                    if let Err(e) = sink.push(lane, row) {
+                        record_error = Some(e);
+                        stop.store(true, Ordering::Relaxed);
+                        break;
+                    }
+                    counted[lane] += 1;
                 }
             }
         }
@@ -313,10 +330,16 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         stats.duplicate,
         stats.out_of_order,
     );
-    if let Some(mut out) = out.take() {
+    if let Some(e) = record_error {
+        return Err(e);
+    }
+    if let (Some(out), Some(sink)) = (out.take(), csv.take()) {
+        sink.finish()?;
         let t_s = flight.t_s();
-        let result = flight.result(logs, Termination::EndOfInput { t_s });
-        recorder::stage_lanes(&mut out, &result)?;
+        let mut result = flight.result(Vec::new(), Termination::EndOfInput { t_s });
+        for (lane, n) in result.lanes.iter_mut().zip(&counted) {
+            lane.logged_rows = *n;
+        }
         let info = RunInfo {
             mode: "live",
             rates,

@@ -137,6 +137,11 @@ impl RigOutput {
         self.closing = true;
     }
 
+    /// Clear a latched E-stop or fault; only at park (the layer refuses otherwise).
+    pub fn reset(&mut self) -> Result<(), String> {
+        self.safety.reset()
+    }
+
     /// Emergency stop (latched).
     pub fn estop(&mut self, why: &str) {
         self.want_engage = false;

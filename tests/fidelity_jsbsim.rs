@@ -220,26 +220,12 @@ fn mode(t: &[f64], y: &[f64]) -> (f64, f64, f64) {
     }
 }
 
-fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> [f64; 3] {
-    for i in 0..3 {
-        let p = (i..3)
-            .max_by(|&a, &c| m[a][i].abs().total_cmp(&m[c][i].abs()))
-            .unwrap();
-        m.swap(i, p);
-        b.swap(i, p);
-        for r in i + 1..3 {
-            let f = m[r][i] / m[i][i];
-            for c in i..3 {
-                m[r][c] -= f * m[i][c];
-            }
-            b[r] -= f * b[i];
-        }
-    }
-    let mut x = [0.0; 3];
-    for i in (0..3).rev() {
-        x[i] = (b[i] - (i + 1..3).map(|c| m[i][c] * x[c]).sum::<f64>()) / m[i][i];
-    }
-    x
+fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
+    // A singular system gives NaN, which fails every comparison that uses it.
+    nalgebra::Matrix3::from_fn(|r, c| m[r][c])
+        .lu()
+        .solve(&nalgebra::Vector3::from(b))
+        .map_or([f64::NAN; 3], |x| [x.x, x.y, x.z])
 }
 
 /// Handling quantities of one airspeed, by row name, from a run of every manoeuvre.

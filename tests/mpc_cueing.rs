@@ -56,7 +56,7 @@ fn adversarial(k: usize) -> MotionSample {
             [f64::INFINITY, 0.0, 0.0],
         ),
         5 => {
-            let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let s = if k.is_multiple_of(2) { 1.0 } else { -1.0 };
             sample(
                 [5.0 * s, -5.0 * s, g + 5.0 * s],
                 [0.8 * s, -0.8 * s, 0.8 * s],

@@ -561,11 +561,18 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
             (1e-3, MAX_ANGULAR_RATE_LIMIT_RADPS),
             |p| &mut p.angular_rate_limit_radps,
         ),
-        P::new("horizon_s", "horizon", "s", (0.2, 10.0), |p| &mut p.horizon_s).slider(0.5, 4.0),
-        P::new("grid_s", "grid step", "s", (0.005, 1.0), |p| &mut p.grid_s).slider(0.02, 0.3),
-        P::new("control_rate_hz", "control rate", "Hz", (1.0, 1000.0), |p| {
-            &mut p.control_rate_hz
+        P::new("horizon_s", "horizon", "s", (0.2, 10.0), |p| {
+            &mut p.horizon_s
         })
+        .slider(0.5, 4.0),
+        P::new("grid_s", "grid step", "s", (0.005, 1.0), |p| &mut p.grid_s).slider(0.02, 0.3),
+        P::new(
+            "control_rate_hz",
+            "control rate",
+            "Hz",
+            (1.0, 1000.0),
+            |p| &mut p.control_rate_hz,
+        )
         .slider(10.0, 200.0),
         P::new(
             "reference_decay_radps",
@@ -575,7 +582,9 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
             |p| &mut p.reference_decay_radps,
         )
         .slider(0.0, 5.0),
-        P::new("otolith.gain", "otolith gain", "", (1e-3, 100.0), |p| &mut p.otolith.gain),
+        P::new("otolith.gain", "otolith gain", "", (1e-3, 100.0), |p| {
+            &mut p.otolith.gain
+        }),
         P::new("otolith.tau_a_s", "otolith τa", "s", (1e-3, 1000.0), |p| {
             &mut p.otolith.tau_a_s
         }),
@@ -586,10 +595,16 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
             &mut p.otolith.tau_s_s
         }),
         weight("q_force", "Q force", "(m/s²)⁻²/s", |p| &mut p.q_force).tune(0.1, 10.0),
-        weight("q_force_z", "Q force z", "(m/s²)⁻²/s", |p| &mut p.q_force_z).tune(0.1, 10.0),
+        weight("q_force_z", "Q force z", "(m/s²)⁻²/s", |p| {
+            &mut p.q_force_z
+        })
+        .tune(0.1, 10.0),
         weight("q_rate", "Q rate", "(rad/s)⁻²/s", |p| &mut p.q_rate).tune(10.0, 3000.0),
         weight("w_position", "pull x", "m⁻²/s", |p| &mut p.w_position).tune(0.1, 20.0),
-        weight("w_velocity", "pull ẋ", "(m/s)⁻²/s", |p| &mut p.w_velocity).tune(0.01, 10.0),
+        weight("w_velocity", "pull ẋ", "(m/s)⁻²/s", |p| {
+            &mut p.w_velocity
+        })
+        .tune(0.01, 10.0),
         weight("w_tilt", "pull tilt", "rad⁻²/s", |p| &mut p.w_tilt).tune(0.001, 1.0),
         weight("w_angle", "pull angle", "rad⁻²/s", |p| &mut p.w_angle).tune(0.1, 20.0),
         weight("r_accel", "R accel", "(m/s²)⁻²/s", |p| &mut p.r_accel).tune(1e-4, 0.1),
@@ -606,36 +621,66 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
             |p| &mut p.tilt_rate_limit_radps,
         )
         .slider_degps(0.5, 10.0),
-        P::new("rate_limit_radps", "rate limit (cue)", "rad/s", (1e-3, 5.0), |p| {
-            &mut p.rate_limit_radps
-        })
+        P::new(
+            "rate_limit_radps",
+            "rate limit (cue)",
+            "rad/s",
+            (1e-3, 5.0),
+            |p| &mut p.rate_limit_radps,
+        )
         .slider_degps(1.0, 60.0),
-        P::new("velocity_limit_mps", "velocity limit", "m/s", (1e-3, 5.0), |p| {
-            &mut p.velocity_limit_mps
-        })
+        P::new(
+            "velocity_limit_mps",
+            "velocity limit",
+            "m/s",
+            (1e-3, 5.0),
+            |p| &mut p.velocity_limit_mps,
+        )
         .slider(0.05, 1.0),
-        P::new("accel_limit_mps2", "accel limit", "m/s²", (1e-3, 50.0), |p| {
-            &mut p.accel_limit_mps2
-        })
+        P::new(
+            "accel_limit_mps2",
+            "accel limit",
+            "m/s²",
+            (1e-3, 50.0),
+            |p| &mut p.accel_limit_mps2,
+        )
         .slider(0.5, 20.0),
-        P::new("workspace_share.x", "share x", "", (0.0, 1.0), |p| &mut p.workspace_share.x),
-        P::new("workspace_share.y", "share y", "", (0.0, 1.0), |p| &mut p.workspace_share.y),
-        P::new("workspace_share.z", "share z", "", (0.0, 1.0), |p| &mut p.workspace_share.z),
+        P::new("workspace_share.x", "share x", "", (0.0, 1.0), |p| {
+            &mut p.workspace_share.x
+        }),
+        P::new("workspace_share.y", "share y", "", (0.0, 1.0), |p| {
+            &mut p.workspace_share.y
+        }),
+        P::new("workspace_share.z", "share z", "", (0.0, 1.0), |p| {
+            &mut p.workspace_share.z
+        }),
         P::new("workspace_share.roll", "share roll", "", (0.0, 1.0), |p| {
             &mut p.workspace_share.roll
         }),
-        P::new("workspace_share.pitch", "share pitch", "", (0.0, 1.0), |p| {
-            &mut p.workspace_share.pitch
-        }),
+        P::new(
+            "workspace_share.pitch",
+            "share pitch",
+            "",
+            (0.0, 1.0),
+            |p| &mut p.workspace_share.pitch,
+        ),
         P::new("workspace_share.yaw", "share yaw", "", (0.0, 1.0), |p| {
             &mut p.workspace_share.yaw
         }),
-        P::new("washout_radps", "fallback washout", "rad/s", (1e-3, 100.0), |p| {
-            &mut p.washout_radps
-        }),
-        P::new("solver_max_iter", "solver iterations", "", (1.0, 10_000.0), |p| {
-            &mut p.solver_max_iter
-        }),
+        P::new(
+            "washout_radps",
+            "fallback washout",
+            "rad/s",
+            (1e-3, 100.0),
+            |p| &mut p.washout_radps,
+        ),
+        P::new(
+            "solver_max_iter",
+            "solver iterations",
+            "",
+            (1.0, 10_000.0),
+            |p| &mut p.solver_max_iter,
+        ),
     ]
 }
 

@@ -245,7 +245,10 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
     } else if file.mpc.is_some() {
         return Err(c.error(
             "mpc",
-            format!("an [mpc] table does not apply to algorithm `{}`", file.algorithm),
+            format!(
+                "an [mpc] table does not apply to algorithm `{}`",
+                file.algorithm
+            ),
         ));
     } else if file.algorithm == Algorithm::Optimal {
         if file.classical.is_some() {

@@ -566,6 +566,9 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
         })
         .slider(0.5, 4.0),
         P::new("grid_s", "grid step", "s", (0.005, 1.0), |p| &mut p.grid_s).slider(0.02, 0.3),
+        P::new("control_blocks", "control blocks", "", (1.0, 200.0), |p| {
+            &mut p.control_blocks
+        }),
         P::new(
             "control_rate_hz",
             "control rate",
@@ -676,7 +679,7 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
         ),
         P::new(
             "solver_max_iter",
-            "solver iterations",
+            "active-set changes",
             "",
             (1.0, 10_000.0),
             |p| &mut p.solver_max_iter,

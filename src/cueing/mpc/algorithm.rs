@@ -34,7 +34,7 @@ pub struct MpcCounters {
     pub failed_solves: u64,
     /// Control steps on which at least one channel ran on its fallback.
     pub fallback_control_steps: u64,
-    /// Interior-point iterations summed over all solves.
+    /// Constraints added to the active sets, summed over all solves.
     pub solver_iterations: u64,
 }
 
@@ -206,7 +206,7 @@ impl Mpc {
                 let model = ChannelModel::new(*kind, spec, &p.otolith, canal);
                 let grid = model.discretise(grid_s);
                 let sim = model.discretise(dt_s);
-                let qp = CondensedQp::new(&model, &grid, grid_s, steps);
+                let qp = CondensedQp::new(&model, &grid, grid_s, steps, p.blocks());
                 let solver = QpSolver::new(&qp.p, &qp.a_in, max_iter);
                 let (nz, nu) = (model.states(), model.controls());
                 Channel {
@@ -326,8 +326,8 @@ impl Mpc {
             let q = ch.qp.linear_cost(&ch.z, &reference, &ch.u_applied);
             let b = ch.qp.bounds(&ch.z, &reference);
             match ch.solver.solve(&q, &b) {
-                Ok(plan) => {
-                    ch.plan = plan;
+                Ok(block_values) => {
+                    ch.plan = ch.qp.expand(&block_values);
                     ch.plan_age_s = 0.0;
                 }
                 Err(_) => {

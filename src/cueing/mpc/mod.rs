@@ -4,7 +4,7 @@
 //! ([`model`]) of the platform's degrees of freedom as integrators, the gravity-tilt term of
 //! the felt specific force and the otolith and canal models, so that the cost is on the
 //! *perceived* error; a condensed QP over a receding horizon on a coarse grid ([`qp`]),
-//! solved by Clarabel ([`solver`]) at the control rate; the run-time algorithm with its
+//! solved by a dual active-set method ([`solver`]) at the control rate; the run-time algorithm with its
 //! state, plan and fallback ([`algorithm`]); the workspace box from the rig's geometry
 //! ([`workspace`]); the parameters in physical units ([`params`]). The README's "MPC" section
 //! writes the QP out.

@@ -62,6 +62,10 @@ pub struct MpcParams {
     pub horizon_s: f64,
     /// Prediction grid step (s); the horizon holds `round(horizon_s / grid_s)` steps.
     pub grid_s: f64,
+    /// Control blocks over the horizon (move blocking, see [`super::qp::block_lengths`]):
+    /// the controls are held over blocks that lengthen towards the horizon's end; at least
+    /// the number of grid steps means no blocking.
+    pub control_blocks: f64,
     /// Rate at which the QP is solved (Hz); between solves the plan's first control is
     /// applied at the simulation rate.
     pub control_rate_hz: f64,
@@ -116,7 +120,8 @@ pub struct MpcParams {
     /// Rate of the fallback's return to neutral after a failed solve, once the previous
     /// plan is used up (rad/s).
     pub washout_radps: f64,
-    /// Interior-point iteration limit per solve (a failed solve falls back).
+    /// Limit of the constraints the dual active-set solver may add in one solve; a solve
+    /// that needs more counts as failed and falls back.
     pub solver_max_iter: f64,
 }
 
@@ -129,6 +134,7 @@ impl Default for MpcParams {
             angular_rate_limit_radps: 34.4f64.to_radians(),
             horizon_s: 2.0,
             grid_s: 0.1,
+            control_blocks: 8.0,
             control_rate_hz: 100.0,
             preview: false,
             reference_decay_radps: 0.0,
@@ -162,6 +168,15 @@ impl MpcParams {
     /// Check every value; `prefix` is the TOML table these came from (for error places).
     pub fn validate(&self, c: &Checker, prefix: &str) -> Result<(), InputError> {
         crate::cueing::param_table::check_all(&crate::cueing::param_table::mpc(), self, c, prefix)
+    }
+
+    /// Control blocks (1 ..= [`Self::steps`]).
+    pub fn blocks(&self) -> usize {
+        if self.control_blocks.is_finite() {
+            (self.control_blocks.round().max(1.0) as usize).min(self.steps())
+        } else {
+            self.steps()
+        }
     }
 
     /// Grid steps in the horizon (at least 2, at most 200).

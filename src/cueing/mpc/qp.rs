@@ -12,6 +12,13 @@
 //! subject to  |c_j·z_k| ≤ b_j  (k = 1..N, every state bound j),  |u_k,i| ≤ u_max,i.
 //! ```
 //!
+//! Move blocking: the controls are held over blocks of grid steps that lengthen towards the
+//! end of the horizon ([`block_lengths`]), `U = M V` with `M` the 0/1 expansion of the block
+//! values `V`. The QP is solved for `V`: `½ Vᵀ (MᵀPM) V + (Mᵀq)ᵀ V`, the state bounds still at
+//! every grid step (`A_s M V ≤ b_s`), the control bounds once per block. This cuts the
+//! variables from `N·n_u` to `n_b·n_u` where the plan's far end, which is never applied, does
+//! not need the grid's resolution.
+//!
 //! `P` and the constraint matrix are fixed for a channel; each solve only changes `q` and
 //! the right-hand sides, `q = F_z z_0 + F_r R + F_u u_{−1}` and `b = b_0 − G_z z_0 − G_r R`.
 
@@ -27,7 +34,9 @@ pub struct CondensedQp {
     pub controls: usize,
     /// Reference inputs per step n_r.
     pub references: usize,
-    /// Hessian P (N·n_u square, symmetric positive definite).
+    /// Length of each control block, in grid steps (they sum to N).
+    pub blocks: Vec<usize>,
+    /// Hessian P of the block values (n_b·n_u square, symmetric positive definite).
     pub p: DMatrix<f64>,
     /// `∂q/∂z_0`.
     pub f_z: DMatrix<f64>,
@@ -46,10 +55,30 @@ pub struct CondensedQp {
 }
 
 impl CondensedQp {
-    /// Condense `model` discretised for the grid step `grid_s` over `steps` steps.
-    pub fn new(model: &ChannelModel, grid: &DiscreteModel, grid_s: f64, steps: usize) -> Self {
+    /// Condense `model` discretised for the grid step `grid_s` over `steps` steps, the
+    /// controls held over `blocks` blocks (see [`block_lengths`]).
+    pub fn new(
+        model: &ChannelModel,
+        grid: &DiscreteModel,
+        grid_s: f64,
+        steps: usize,
+        blocks: usize,
+    ) -> Self {
         let (nz, nu, nr) = (model.states(), model.controls(), model.references());
         let n = steps;
+        let lengths = block_lengths(n, blocks);
+        let nb = lengths.len();
+        // Expansion M (N·n_u × n_b·n_u): grid step k of block j takes the block's value.
+        let mut m = DMatrix::zeros(n * nu, nb * nu);
+        let mut k = 0;
+        for (j, len) in lengths.iter().enumerate() {
+            for _ in 0..*len {
+                for i in 0..nu {
+                    m[(k * nu + i, j * nu + i)] = 1.0;
+                }
+                k += 1;
+            }
+        }
         // Predicted states z_k (k = 1..N): S_z (N·nz × nz), S_u (N·nz × N·nu), S_r.
         let mut s_z = DMatrix::zeros(n * nz, nz);
         let mut s_u = DMatrix::zeros(n * nz, n * nu);
@@ -113,10 +142,16 @@ impl CondensedQp {
             e0[(i, i)] = 1.0;
         }
         let f_u = -(wd_d.transpose() * e0) * 2.0;
+        // Onto the block values.
+        let mt = m.transpose();
+        let p = &mt * &p * &m;
+        let p = (&p + p.transpose()) * 0.5;
+        let (f_z, f_r, f_u) = (&mt * f_z, &mt * f_r, &mt * f_u);
+        let s_u = &s_u * &m;
         // Inequalities.
-        let nb = model.state_bounds.len();
-        let rows = 2 * n * nb + 2 * n * nu;
-        let mut a_in = DMatrix::zeros(rows, n * nu);
+        let n_bounds = model.state_bounds.len();
+        let rows = 2 * n * n_bounds + 2 * nb * nu;
+        let mut a_in = DMatrix::zeros(rows, nb * nu);
         let mut b0 = DVector::zeros(rows);
         let mut g_z = DMatrix::zeros(rows, nz);
         let mut g_r = DMatrix::zeros(rows, n * nr);
@@ -136,7 +171,7 @@ impl CondensedQp {
                 }
             }
         }
-        for j in 0..n * nu {
+        for j in 0..nb * nu {
             for sign in [1.0, -1.0] {
                 a_in[(row, j)] = sign;
                 b0[row] = model.control_max[j % nu];
@@ -147,6 +182,7 @@ impl CondensedQp {
             steps: n,
             controls: nu,
             references: nr,
+            blocks: lengths,
             p,
             f_z,
             f_r,
@@ -168,8 +204,38 @@ impl CondensedQp {
         &self.f_z * z0 + &self.f_r * reference + &self.f_u * u_prev
     }
 
+    /// The plan on the grid (`N·n_u`, step by step) from the block values `V`.
+    pub fn expand(&self, block_values: &[f64]) -> Vec<f64> {
+        let nu = self.controls;
+        let mut plan = Vec::with_capacity(self.steps * nu);
+        for (j, len) in self.blocks.iter().enumerate() {
+            for _ in 0..*len {
+                plan.extend_from_slice(&block_values[j * nu..(j + 1) * nu]);
+            }
+        }
+        plan
+    }
+
     /// Right-hand side `b` of `A_in U ≤ b`.
     pub fn bounds(&self, z0: &DVector<f64>, reference: &DVector<f64>) -> DVector<f64> {
         &self.b0 - &self.g_z * z0 - &self.g_r * reference
     }
+}
+
+/// Lengths of `blocks` control blocks over `steps` grid steps: block `i` ends at grid step
+/// `round(N·(i/n_b)²)`, at least one step after the previous one, so the first blocks are
+/// single grid steps and the last ones long. `blocks` is clamped to 1..=N; `blocks = N`
+/// gives one block per step (no blocking).
+pub fn block_lengths(steps: usize, blocks: usize) -> Vec<usize> {
+    let nb = blocks.clamp(1, steps.max(1));
+    let mut lengths = Vec::with_capacity(nb);
+    let mut end = 0;
+    for i in 1..=nb {
+        let ideal = (steps as f64 * (i as f64 / nb as f64).powi(2)).round() as usize;
+        // Leave at least one step for each block still to come.
+        let next = ideal.max(end + 1).min(steps - (nb - i));
+        lengths.push(next - end);
+        end = next;
+    }
+    lengths
 }

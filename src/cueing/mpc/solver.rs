@@ -1,18 +1,22 @@
-//! The QP solver: Clarabel (interior point, pure Rust), set up once per channel with the
-//! fixed `P` and `A`; each solve overwrites only `q` and `b`.
+//! The QP solver: the Goldfarb–Idnani dual active-set method of the `quadprog` crate
+//! (pure Rust, dense), set up once per channel with the fixed `P` and `A`; each solve
+//! changes only `q` and `b`.
 //!
-//! Why Clarabel and not OSQP: the `osqp` crate (1.0) builds its C sources with CMake and
-//! fetches a dependency from GitHub at build time, which fails on these machines (no CMake,
-//! no network); `osqp` 0.6 builds only with CMake installed. Clarabel needs no system
-//! library, so the headless core still builds anywhere. An interior-point method has no
-//! warm start, but its iteration count is nearly independent of the data, which keeps the
-//! worst-case (p99) solve time close to the mean — see the README for measured times.
-//! Clarabel reads no clock unless a time limit is set (none is), and is deterministic.
+//! The channel QPs are small and dense (the condensed form, at most a few dozen controls),
+//! which is where a dual active-set method is fastest: the Cholesky factor of `P` is
+//! computed once here, so a solve starts from the unconstrained optimum `−P⁻¹q` at O(n²)
+//! and then costs O(n·m) per constraint it adds to the active set — most control steps add
+//! none or a few. It returns the exact optimum (no tolerance to tune, no iteration noise
+//! in the plan), it reads no clock and it is deterministic. The method takes no warm start:
+//! it does not need one, because its cost grows with the number of active constraints, not
+//! with how far the new optimum is from the last. Measured against Clarabel (interior
+//! point, the earlier solver) on the same QPs: about 40× faster per control step; the
+//! README gives the numbers.
+//!
+//! OSQP, the other usual choice, was not taken: the `osqp` crate builds its C sources with
+//! CMake (1.0 also fetches a dependency at build time), and its first-order iterations
+//! leave a tolerance-sized noise in every plan.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
 use nalgebra::{DMatrix, DVector};
 
 /// Why a solve gave no plan.
@@ -20,98 +24,90 @@ use nalgebra::{DMatrix, DVector};
 pub enum SolveFailure {
     /// The data (q or b) was not finite.
     NotFinite,
-    /// The solver could not be set up or updated.
+    /// `P` is not positive definite, or the sizes do not match.
     Setup,
-    /// The solver stopped without a solution (infeasible, iteration limit, numerical).
+    /// Infeasible, or more active-set changes than the limit.
     NotSolved,
 }
 
-/// One channel's solver.
+/// One channel's solver for `min ½UᵀPU + qᵀU` s.t. `A U ≤ b`.
 pub struct QpSolver {
-    solver: Option<DefaultSolver<f64>>,
+    /// `L⁻¹` (row-major, lower triangular) with `L Lᵀ = P`; `None` if `P` is not positive
+    /// definite (every solve then fails).
+    l_inv: Option<Vec<f64>>,
+    /// `A` in row-major order.
+    a_rows: Vec<f64>,
     n: usize,
-    p: CscMatrix<f64>,
-    a: CscMatrix<f64>,
     m: usize,
-    settings: DefaultSettings<f64>,
-    /// Interior-point iterations of the last solve.
+    max_active_set_changes: u32,
+    /// Scratch copy of `L⁻¹` (the solver overwrites it).
+    work: Vec<f64>,
+    /// Constraints added to the active set during the last solve.
     pub last_iterations: u32,
 }
 
-fn csc(m: &DMatrix<f64>, upper_only: bool) -> CscMatrix<f64> {
-    let (rows, cols) = m.shape();
-    let mut colptr = Vec::with_capacity(cols + 1);
-    let mut rowval = Vec::new();
-    let mut nzval = Vec::new();
-    colptr.push(0);
-    for c in 0..cols {
-        let last = if upper_only { c + 1 } else { rows };
-        for r in 0..last {
-            let v = m[(r, c)];
-            if v != 0.0 {
-                rowval.push(r);
-                nzval.push(v);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    CscMatrix::new(rows, cols, colptr, rowval, nzval)
-}
-
 impl QpSolver {
-    /// A solver for `min ½UᵀPU + qᵀU` s.t. `A U ≤ b`, at most `max_iter` iterations.
-    pub fn new(p: &DMatrix<f64>, a: &DMatrix<f64>, max_iter: u32) -> Self {
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .presolve_enable(false)
-            .input_sparse_dropzeros(false)
-            .max_iter(max_iter.max(1))
-            .tol_gap_abs(1e-7)
-            .tol_gap_rel(1e-7)
-            .tol_feas(1e-7)
-            .build()
-            .unwrap_or_default();
+    /// A solver for `P` (n×n, symmetric positive definite) and `A` (m×n); a solve that adds
+    /// more than `max_active_set_changes` constraints to the active set counts as failed.
+    pub fn new(p: &DMatrix<f64>, a: &DMatrix<f64>, max_active_set_changes: u32) -> Self {
+        let n = p.nrows();
+        let l_inv = (p.ncols() == n && a.ncols() == n)
+            .then(|| p.clone().cholesky())
+            .flatten()
+            .and_then(|c| c.l().try_inverse())
+            .filter(|l| l.iter().all(|v| v.is_finite()))
+            .map(|l| {
+                let mut rows = Vec::with_capacity(n * n);
+                for r in 0..n {
+                    rows.extend(l.row(r).iter().copied());
+                }
+                rows
+            });
+        let m = a.nrows();
+        let mut a_rows = Vec::with_capacity(m * n);
+        for r in 0..m {
+            a_rows.extend(a.row(r).iter().copied());
+        }
         QpSolver {
-            solver: None,
-            n: p.nrows(),
-            p: csc(p, true),
-            a: csc(a, false),
-            m: a.nrows(),
-            settings,
+            l_inv,
+            a_rows,
+            n,
+            m,
+            max_active_set_changes: max_active_set_changes.max(1),
+            work: vec![0.0; n * n],
             last_iterations: 0,
         }
     }
 
     /// Solve for `q` and `b`; the optimal `U`, or why there is none.
     pub fn solve(&mut self, q: &DVector<f64>, b: &DVector<f64>) -> Result<Vec<f64>, SolveFailure> {
+        self.last_iterations = 0;
         if !q.iter().chain(b.iter()).all(|v| v.is_finite()) {
             return Err(SolveFailure::NotFinite);
         }
-        let (q, b) = (q.as_slice().to_vec(), b.as_slice().to_vec());
-        match &mut self.solver {
-            Some(s) => {
-                s.update_q(&q).map_err(|_| SolveFailure::Setup)?;
-                s.update_b(&b).map_err(|_| SolveFailure::Setup)?;
-            }
-            None => {
-                let cones = [SupportedConeT::NonnegativeConeT(self.m)];
-                let s = DefaultSolver::new(&self.p, &q, &self.a, &b, &cones, self.settings.clone())
-                    .map_err(|_| SolveFailure::Setup)?;
-                self.solver = Some(s);
-            }
-        }
-        let Some(s) = &mut self.solver else {
+        let Some(l_inv) = &self.l_inv else {
             return Err(SolveFailure::Setup);
         };
-        s.solve();
-        self.last_iterations = s.solution.iterations;
-        match s.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-                if s.solution.x.len() == self.n && s.solution.x.iter().all(|v| v.is_finite()) =>
-            {
-                Ok(s.solution.x.clone())
-            }
-            _ => Err(SolveFailure::NotSolved),
+        if q.len() != self.n || b.len() != self.m {
+            return Err(SolveFailure::Setup);
         }
+        self.work.copy_from_slice(l_inv);
+        let solution = quadprog::solve_qp(
+            &mut self.work,
+            q.as_slice(),
+            &self.a_rows,
+            b.as_slice(),
+            0,
+            true,
+        )
+        .map_err(|_| SolveFailure::NotSolved)?;
+        self.last_iterations = u32::try_from(solution.iter).unwrap_or(u32::MAX);
+        if solution.iter > self.max_active_set_changes as usize
+            || solution.sol.len() != self.n
+            || !solution.sol.iter().all(|v| v.is_finite())
+        {
+            return Err(SolveFailure::NotSolved);
+        }
+        Ok(solution.sol)
     }
 }

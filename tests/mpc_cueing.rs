@@ -90,7 +90,7 @@ fn drive(mpc: &mut Mpc, n: usize) -> Vec<Pose> {
 #[test]
 fn a_failing_solver_falls_back_to_the_previous_plan_then_to_neutral() {
     let rig = Rig::load("default").unwrap();
-    // One interior-point iteration never converges: every solve fails.
+    // At most one active-set change per solve: most solves on the adversarial input fail.
     let params = MpcParams {
         solver_max_iter: 1.0,
         ..MpcParams::default()
@@ -99,16 +99,13 @@ fn a_failing_solver_falls_back_to_the_previous_plan_then_to_neutral() {
     let poses = drive(&mut mpc, 5000);
     let c = mpc.counters();
     assert_eq!(c.control_steps, 500);
-    assert_eq!(c.failed_solves, 4 * 500, "{c:?}");
-    assert_eq!(c.fallback_control_steps, 500);
+    assert!(c.failed_solves > 4 * 500 / 2, "{c:?}");
+    assert!(c.fallback_control_steps > 250, "{c:?}");
     for p in &poses {
-        assert!(check(&rig, p).is_ok());
+        assert!(p.is_finite() && check(&rig, p).is_ok(), "{p:?}");
     }
-    // No plan ever: the washout holds the platform at neutral.
-    let last = poses.last().unwrap().to_array();
-    assert!(last.iter().all(|v| v.abs() < 1e-9), "{last:?}");
 
-    // A working solver, then failures from a moved state: the pose returns to neutral.
+    // A working solver moves the platform; then every solve fails.
     let mut good = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
     good.reset(&MotionSample::AT_REST);
     for k in 0..3000 {
@@ -118,14 +115,53 @@ fn a_failing_solver_falls_back_to_the_previous_plan_then_to_neutral() {
         ));
     }
     assert_eq!(good.counters().failed_solves, 0);
-    // Non-finite data into the QP fails the solve (the inputs are sanitised first, so this
-    // path is reached only through the fallback test above and the solver test below).
-    let moved = good.step(&MotionSample::AT_REST).pose;
-    assert!(moved.to_array().iter().any(|v| v.abs() > 1e-3), "{moved:?}");
+    let mut twin = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
+    twin.reset(&MotionSample::AT_REST);
+    for k in 0..3000 {
+        twin.step(&sample(
+            [3.0, 2.0, -9.80665 - 3.0],
+            [0.0, 0.0, 0.2 * ((k / 500) % 2) as f64],
+        ));
+    }
+    good.fail_every_solve(true);
+    let before = good.counters();
+    let hold = sample([3.0, 2.0, -9.80665 - 3.0], [0.0, 0.0, 0.0]);
+    // The first 0.1 s: the previous plan is continued (it was made for a world that goes
+    // on the same way), so the pose moves as the working twin's does at first.
+    let (mut a, mut b) = (Pose::NEUTRAL, Pose::NEUTRAL);
+    for _ in 0..10 {
+        a = good.step(&hold).pose;
+        b = twin.step(&hold).pose;
+    }
+    assert!(a.to_array().iter().any(|v| v.abs() > 1e-3), "{a:?}");
+    let gap = a
+        .to_array()
+        .iter()
+        .zip(b.to_array())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(gap < 5e-3, "previous plan not continued: {a:?} vs {b:?}");
+    // Then, once the plan is used up (2 s), the washout brings it to neutral.
+    let mut last = a;
+    for _ in 0..15_000 {
+        last = good.step(&hold).pose;
+        assert!(last.is_finite() && check(&rig, &last).is_ok(), "{last:?}");
+    }
+    let c = good.counters();
+    let solves = c.control_steps - before.control_steps;
+    assert_eq!(c.failed_solves - before.failed_solves, 4 * solves, "{c:?}");
+    assert_eq!(
+        c.fallback_control_steps - before.fallback_control_steps,
+        solves
+    );
+    assert!(
+        last.to_array().iter().all(|v| v.abs() < 1e-4),
+        "not back at neutral: {last:?}"
+    );
 }
 
 #[test]
-fn the_solver_reports_non_finite_data_and_iteration_limits() {
+fn the_solver_reports_non_finite_data_and_infeasibility() {
     use nalgebra::{DMatrix, DVector};
     use washout::cueing::mpc::solver::{QpSolver, SolveFailure};
     let p = DMatrix::<f64>::identity(2, 2);

@@ -88,6 +88,8 @@ pub struct Mpc {
     preview: Vec<MotionSample>,
     preview_spacing_s: f64,
     reference_now: [DVector<f64>; 4],
+    /// Every solve fails (the fallback test's seam; see [`Mpc::fail_every_solve`]).
+    fail_every_solve: bool,
 }
 
 /// Why the algorithm could not be built.
@@ -235,7 +237,14 @@ impl Mpc {
             preview: Vec::new(),
             preview_spacing_s: dt_s,
             reference_now: std::array::from_fn(|i| DVector::zeros(if i < 2 { 2 } else { 1 })),
+            fail_every_solve: false,
         })
+    }
+
+    /// From now on every solve fails as an infeasible one would, so that the fallback
+    /// (previous plan, then washout to neutral) can be tested on a moved platform.
+    pub fn fail_every_solve(&mut self, fail: bool) {
+        self.fail_every_solve = fail;
     }
 
     /// The workspace box the plans stay in.
@@ -325,7 +334,12 @@ impl Mpc {
             let ch = &mut self.channels[c];
             let q = ch.qp.linear_cost(&ch.z, &reference, &ch.u_applied);
             let b = ch.qp.bounds(&ch.z, &reference);
-            match ch.solver.solve(&q, &b) {
+            let solved = if self.fail_every_solve {
+                Err(super::solver::SolveFailure::NotSolved)
+            } else {
+                ch.solver.solve(&q, &b)
+            };
+            match solved {
                 Ok(block_values) => {
                     ch.plan = ch.qp.expand(&block_values);
                     ch.plan_age_s = 0.0;

@@ -57,7 +57,7 @@ impl AlgorithmsPanel {
         }
         if lanes < MAX_LANES {
             ui.menu_button("+ add algorithm (side by side)", |ui| {
-                for a in Algorithm::ALL {
+                for a in offered() {
                     if ui.button(a.name()).clicked() {
                         edit = Some(Edit::Add(a));
                         ui.close();
@@ -80,6 +80,17 @@ impl AlgorithmsPanel {
     }
 }
 
+/// The algorithms the window offers: those `all` runs, then the ones among them followed by
+/// the dead-zone block (`deadzone` is already `classical+deadzone`).
+fn offered() -> impl Iterator<Item = Algorithm> {
+    Algorithm::ALL.into_iter().chain(
+        Algorithm::WITH_DEAD_ZONE
+            .into_iter()
+            .filter(|a| *a != Algorithm::ClassicalDeadZone)
+            .filter(|a| Algorithm::ALL.contains(&a.without_dead_zone())),
+    )
+}
+
 /// The lane's algorithm selector, labelled with the lane's label (hover: what was chosen);
 /// `Some` when an algorithm was picked, the lane's own included (back to its defaults).
 fn algorithm_selector_ui(ui: &mut egui::Ui, spec: &AlgorithmSpec) -> Option<Algorithm> {
@@ -87,7 +98,7 @@ fn algorithm_selector_ui(ui: &mut egui::Ui, spec: &AlgorithmSpec) -> Option<Algo
     egui::ComboBox::from_id_salt("algorithm")
         .selected_text(&spec.label)
         .show_ui(ui, |ui| {
-            for a in Algorithm::ALL {
+            for a in offered() {
                 if ui.selectable_label(a == spec.algorithm, a.name()).clicked() {
                     picked = Some(a);
                 }

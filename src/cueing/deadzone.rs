@@ -8,7 +8,16 @@
 //! braking at `a_ret` (the time-optimal bang-bang return, solved exactly per step for
 //! constant acceleration over the step). The block integrates its own output twice to give
 //! the displacement.
+//!
+//! [`WithDeadZone`] makes the block a stage after any algorithm: the seed puts it "in the
+//! translational part", between the simulator acceleration `ᴵa_S` an algorithm commands and
+//! the double integration `1/s²` that gives the displacement `ᴵr_S` (its Fig. 1 for the
+//! classical filter, Fig. 3 for the optimal one). The wrapper takes the inner algorithm's
+//! translational acceleration ([`super::ChannelSignals::hp_accel_mps2`]), passes it through
+//! the block per axis, and replaces the pose's translation with the block's own double
+//! integral; attitude and every other channel are the inner algorithm's, untouched.
 
+use super::{CueOutput, CueingAlgorithm, MotionSample};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the dead-zone block.
@@ -118,6 +127,89 @@ impl DeadZoneAxis {
     }
 }
 
+/// Any algorithm followed by the dead-zone block on its translational acceleration (see the
+/// module notes): `optimal+deadzone`, `mpc+deadzone`. Pure and deterministic, the step
+/// `dt_s` fixed at construction.
+pub struct WithDeadZone {
+    inner: Box<dyn CueingAlgorithm>,
+    params: DeadZoneParams,
+    axes: [DeadZoneAxis; 3],
+    dt_s: f64,
+}
+
+impl WithDeadZone {
+    /// `inner` (built for the step `dt_s`, s) followed by the block with `params`.
+    pub fn new(inner: Box<dyn CueingAlgorithm>, params: DeadZoneParams, dt_s: f64) -> Self {
+        WithDeadZone {
+            inner,
+            params,
+            axes: [DeadZoneAxis::default(); 3],
+            dt_s,
+        }
+    }
+
+    /// The block's parameters.
+    pub fn params(&self) -> &DeadZoneParams {
+        &self.params
+    }
+
+    /// The block's state per axis (x, y, z).
+    pub fn axes(&self) -> &[DeadZoneAxis; 3] {
+        &self.axes
+    }
+}
+
+impl CueingAlgorithm for WithDeadZone {
+    /// The inner algorithm at rest; the block at neutral and at rest (as `deadzone` does):
+    /// a steady input commands no acceleration, so the first step stays there.
+    fn reset(&mut self, input: &MotionSample) -> CueOutput {
+        let mut out = self.inner.reset(input);
+        self.axes = [DeadZoneAxis::default(); 3];
+        out.pose.x_m = 0.0;
+        out.pose.y_m = 0.0;
+        out.pose.z_m = 0.0;
+        out.channels.hp_accel_mps2 = [0.0; 3];
+        out
+    }
+
+    fn step(&mut self, input: &MotionSample) -> CueOutput {
+        let mut out = self.inner.step(input);
+        let mut position = [0.0; 3];
+        for (i, axis) in self.axes.iter_mut().enumerate() {
+            let s = axis.step(out.channels.hp_accel_mps2[i], &self.params, self.dt_s);
+            position[i] = s.position_m;
+            out.channels.hp_accel_mps2[i] = s.accel_mps2;
+        }
+        [out.pose.x_m, out.pose.y_m, out.pose.z_m] = position;
+        out
+    }
+
+    /// The inner algorithm's parameters with the block's under `deadzone` (where the
+    /// classical family keeps its own).
+    fn parameters(&self) -> serde_json::Value {
+        let block = serde_json::to_value(self.params).unwrap_or(serde_json::Value::Null);
+        match self.inner.parameters() {
+            serde_json::Value::Object(mut map) => {
+                map.insert("deadzone".into(), block);
+                serde_json::Value::Object(map)
+            }
+            other => serde_json::json!({ "inner": other, "deadzone": block }),
+        }
+    }
+
+    fn diagnostics(&self) -> Option<serde_json::Value> {
+        self.inner.diagnostics()
+    }
+
+    fn set_preview(&mut self, future: &[MotionSample], spacing_s: f64) {
+        self.inner.set_preview(future, spacing_s);
+    }
+
+    fn preview_horizon_s(&self) -> Option<f64> {
+        self.inner.preview_horizon_s()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,5 +271,172 @@ mod tests {
         let s = axis.step(1.0, &params, 0.01);
         assert_eq!(s.accel_mps2, 1.0);
         assert!(!s.returning);
+    }
+
+    /// An inner algorithm whose translational acceleration is the input's f_x departure
+    /// from zero on every axis, with a translation the wrapper must replace, an attitude it
+    /// must keep, and a record of the preview it was handed.
+    struct Scripted {
+        previews: usize,
+    }
+
+    impl CueingAlgorithm for Scripted {
+        fn reset(&mut self, input: &MotionSample) -> CueOutput {
+            self.step(input)
+        }
+        fn step(&mut self, input: &MotionSample) -> CueOutput {
+            let a = input.specific_force_mps2.x;
+            let mut out = CueOutput::default();
+            out.pose.x_m = 42.0;
+            out.pose.y_m = -42.0;
+            out.pose.z_m = 7.0;
+            out.pose.roll_rad = 0.01;
+            out.pose.pitch_rad = -0.02;
+            out.pose.yaw_rad = 0.03;
+            out.channels.hp_accel_mps2 = [a, -a, 0.5 * a];
+            out.channels.tilt_rad = [0.1, 0.2];
+            out
+        }
+        fn parameters(&self) -> serde_json::Value {
+            serde_json::json!({ "gain": 1.0 })
+        }
+        fn diagnostics(&self) -> Option<serde_json::Value> {
+            Some(serde_json::json!({ "previews": self.previews }))
+        }
+        fn set_preview(&mut self, _future: &[MotionSample], _spacing_s: f64) {
+            self.previews += 1;
+        }
+        fn preview_horizon_s(&self) -> Option<f64> {
+            Some(1.5)
+        }
+    }
+
+    fn accel_input(a: f64) -> MotionSample {
+        let mut m = MotionSample::AT_REST;
+        m.specific_force_mps2.x = a;
+        m
+    }
+
+    fn scripted() -> WithDeadZone {
+        WithDeadZone::new(
+            Box::new(Scripted { previews: 0 }),
+            DeadZoneParams::default(),
+            0.001,
+        )
+    }
+
+    #[test]
+    fn wrapper_passes_large_commands_and_integrates_them() {
+        let mut w = scripted();
+        let rest = w.reset(&accel_input(0.0));
+        assert_eq!([rest.pose.x_m, rest.pose.y_m, rest.pose.z_m], [0.0; 3]);
+        let mut out = rest;
+        for _ in 0..500 {
+            out = w.step(&accel_input(1.0));
+        }
+        // 0.5 s at 1 m/s² (x), −1 m/s² (y), 0.5 m/s² (z; above 0.28): ½at².
+        assert_eq!(out.channels.hp_accel_mps2, [1.0, -1.0, 0.5]);
+        for (got, a) in [
+            (out.pose.x_m, 1.0),
+            (out.pose.y_m, -1.0),
+            (out.pose.z_m, 0.5),
+        ] {
+            assert!((got - 0.5 * a * 0.25).abs() < 1e-9, "{got}");
+        }
+        // Attitude and the other channels are the inner algorithm's.
+        assert_eq!(
+            [out.pose.roll_rad, out.pose.pitch_rad, out.pose.yaw_rad],
+            [0.01, -0.02, 0.03]
+        );
+        assert_eq!(out.channels.tilt_rad, [0.1, 0.2]);
+    }
+
+    #[test]
+    fn wrapper_returns_sub_threshold_commands_to_neutral_within_the_bang_bang_bound() {
+        let params = DeadZoneParams::default();
+        let mut w = scripted();
+        w.reset(&accel_input(0.0));
+        for _ in 0..400 {
+            w.step(&accel_input(0.8));
+        }
+        // x: 0.064 m, moving away at 0.32 m/s. A sub-threshold command (0.2 < 0.28 m/s²,
+        // pushing further away) is replaced by the return.
+        let [ax, _, _] = *w.axes();
+        let a = params.return_accel_mps2;
+        let (x0, v0) = (ax.position_m, ax.velocity_mps);
+        let reach = x0 + v0 * v0 / (2.0 * a);
+        let bound = v0 / a + 2.0 * (reach / a).sqrt();
+        let (mut t, mut peak, mut furthest) = (0.0f64, 0.0f64, 0.0f64);
+        let mut done_at = None;
+        while t < bound + 1.0 {
+            let out = w.step(&accel_input(0.2));
+            t += 0.001;
+            peak = peak.max(out.channels.hp_accel_mps2[0].abs());
+            furthest = furthest.max(out.pose.x_m);
+            assert!(out.pose.x_m >= -1e-12, "overshoot to {}", out.pose.x_m);
+            if done_at.is_none() && out.pose.x_m.abs() < 1e-9 && w.axes()[0].velocity_mps == 0.0 {
+                done_at = Some(t);
+            }
+        }
+        let done_at = done_at.expect("back at neutral");
+        assert!(done_at <= bound + 0.02, "{done_at} s > bound {bound} s");
+        assert!(peak <= a + 1e-12, "return accel {peak}");
+        assert!(furthest <= reach + 1e-6, "{furthest} > {reach}");
+        // All three axes at neutral, at rest.
+        for axis in w.axes() {
+            assert!(axis.position_m.abs() < 1e-12 && axis.velocity_mps.abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn wrapper_forwards_parameters_diagnostics_and_preview() {
+        let mut w = scripted();
+        w.set_preview(&[MotionSample::AT_REST; 3], 0.01);
+        assert_eq!(w.preview_horizon_s(), Some(1.5));
+        assert_eq!(w.diagnostics(), Some(serde_json::json!({ "previews": 1 })));
+        let p = w.parameters();
+        assert_eq!(p["gain"], 1.0);
+        assert_eq!(p["deadzone"]["threshold_mps2"], 0.28);
+        assert_eq!(p["deadzone"]["return_accel_mps2"], 0.25);
+    }
+
+    /// The classical family's built-in block and the wrapper around the block-less algorithm
+    /// are the same computation: bit-identical poses and channels, 2nd and 3rd order.
+    #[test]
+    fn wrapper_around_classical_is_bit_identical_to_the_built_in_block() {
+        use crate::cueing::classical::{self, ClassicalParams};
+        for order in [2u8, 3] {
+            let with = ClassicalParams {
+                hp_order: Some(order),
+                deadzone: Some(DeadZoneParams::default()),
+                ..ClassicalParams::default()
+            };
+            let without = ClassicalParams {
+                deadzone: None,
+                ..with
+            };
+            let dt = 0.001;
+            let mut built_in = classical::build(with, dt);
+            let mut wrapped =
+                WithDeadZone::new(classical::build(without, dt), with.deadzone.unwrap(), dt);
+            let input = |k: usize| {
+                let t = k as f64 * dt;
+                let mut m = MotionSample::AT_REST;
+                m.specific_force_mps2.x = 2.0 * (0.9 * t).sin() * (-0.1 * t).exp();
+                m.specific_force_mps2.y = if (3.0..4.0).contains(&t) { 1.5 } else { 0.05 };
+                m.specific_force_mps2.z = -9.81 + 0.8 * (2.3 * t).sin();
+                m.rates_radps.x = 0.2 * (0.7 * t).cos();
+                m.rates_radps.z = 0.05;
+                m
+            };
+            assert_eq!(built_in.reset(&input(0)), wrapped.reset(&input(0)));
+            for k in 1..12_000 {
+                assert_eq!(
+                    built_in.step(&input(k)),
+                    wrapped.step(&input(k)),
+                    "order {order}, step {k}"
+                );
+            }
+        }
     }
 }

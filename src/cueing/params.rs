@@ -1,20 +1,29 @@
 //! Choosing algorithms by name or parameter file.
 //!
-//! Built-in names: `classical`, `classical-3rd`, `deadzone`, `optimal`. A parameter file
-//! (`--cueing my.toml`) names its base algorithm and overrides any of its parameters:
+//! Built-in names: `classical`, `classical-3rd`, `deadzone`, `optimal`, `mpc`, and each of
+//! them followed by the dead-zone washout block (seed 000 §2, [`super::deadzone`]):
+//! `classical+deadzone` (the same as `deadzone`), `classical-3rd+deadzone`,
+//! `optimal+deadzone`, `mpc+deadzone`. A parameter file (`--cueing my.toml`) names its base
+//! algorithm and overrides any of its parameters:
 //!
 //! ```toml
-//! algorithm = "classical-3rd"   # classical | classical-3rd | deadzone | optimal
+//! algorithm = "classical-3rd"   # any built-in name above
 //! label = "soft"                # optional; names the output CSV (default: the file stem)
-//! [classical]                   # for the classical family; [optimal] for optimal
+//! [classical]                   # for the classical family; [optimal], [mpc] for those
 //! scale = 0.4
 //! [classical.x]
 //! hp_wb_radps = 0.8
+//! [deadzone]                    # the block, for a `+deadzone` algorithm (or `deadzone`)
+//! threshold_mps2 = 0.28
 //! ```
+//!
+//! The classical family keeps its block in `[classical.deadzone]` (as before), which a
+//! `[deadzone]` table fills; inline, `deadzone.threshold_mps2=0.3` sets the block of any
+//! algorithm that has one (`optimal+deadzone:deadzone.threshold_mps2=0.3`).
 
 use super::CueingAlgorithm;
 use super::classical::{self, ClassicalParams};
-use super::deadzone::DeadZoneParams;
+use super::deadzone::{DeadZoneParams, WithDeadZone};
 use super::mpc::{Mpc, MpcError, MpcParams};
 use super::optimal::{DesignError, Optimal, OptimalParams};
 use crate::config::Source;
@@ -40,6 +49,19 @@ pub enum Algorithm {
     /// workspace as constraints).
     #[serde(rename = "mpc")]
     Mpc,
+    /// `classical` followed by the dead-zone block: the same parameters and motion as
+    /// `deadzone`, under the composed name.
+    #[serde(rename = "classical+deadzone")]
+    ClassicalDeadZone,
+    /// `classical-3rd` followed by the dead-zone block.
+    #[serde(rename = "classical-3rd+deadzone")]
+    Classical3rdDeadZone,
+    /// `optimal` followed by the dead-zone block (seed 000 §4's combination).
+    #[serde(rename = "optimal+deadzone")]
+    OptimalDeadZone,
+    /// `mpc` followed by the dead-zone block.
+    #[serde(rename = "mpc+deadzone")]
+    MpcDeadZone,
 }
 
 impl Algorithm {
@@ -52,13 +74,25 @@ impl Algorithm {
         Algorithm::Optimal,
     ];
 
-    /// Every built-in algorithm: [`Algorithm::ALL`] and `mpc`.
-    pub const NAMED: [Algorithm; 5] = [
+    /// Every built-in algorithm: [`Algorithm::ALL`], `mpc` and [`Algorithm::WITH_DEAD_ZONE`].
+    pub const NAMED: [Algorithm; 9] = [
         Algorithm::Classical,
         Algorithm::Classical3rd,
         Algorithm::DeadZone,
         Algorithm::Optimal,
         Algorithm::Mpc,
+        Algorithm::ClassicalDeadZone,
+        Algorithm::Classical3rdDeadZone,
+        Algorithm::OptimalDeadZone,
+        Algorithm::MpcDeadZone,
+    ];
+
+    /// The algorithms composed with the dead-zone block, `NAME+deadzone`.
+    pub const WITH_DEAD_ZONE: [Algorithm; 4] = [
+        Algorithm::ClassicalDeadZone,
+        Algorithm::Classical3rdDeadZone,
+        Algorithm::OptimalDeadZone,
+        Algorithm::MpcDeadZone,
     ];
 
     /// The name on the command line and in files.
@@ -69,7 +103,28 @@ impl Algorithm {
             Algorithm::DeadZone => "deadzone",
             Algorithm::Optimal => "optimal",
             Algorithm::Mpc => "mpc",
+            Algorithm::ClassicalDeadZone => "classical+deadzone",
+            Algorithm::Classical3rdDeadZone => "classical-3rd+deadzone",
+            Algorithm::OptimalDeadZone => "optimal+deadzone",
+            Algorithm::MpcDeadZone => "mpc+deadzone",
         }
+    }
+
+    /// The algorithm without the dead-zone block (`deadzone` → `classical`); itself for the
+    /// others.
+    pub fn without_dead_zone(self) -> Algorithm {
+        match self {
+            Algorithm::DeadZone | Algorithm::ClassicalDeadZone => Algorithm::Classical,
+            Algorithm::Classical3rdDeadZone => Algorithm::Classical3rd,
+            Algorithm::OptimalDeadZone => Algorithm::Optimal,
+            Algorithm::MpcDeadZone => Algorithm::Mpc,
+            other => other,
+        }
+    }
+
+    /// Whether the algorithm ends in the dead-zone block.
+    pub fn has_dead_zone(self) -> bool {
+        self.without_dead_zone() != self
     }
 
     fn names() -> String {
@@ -100,8 +155,12 @@ pub const RESERVED_LABELS: &[&str] = &["run", "metrics", "report", "frames"];
 /// Longest lane label (bytes).
 pub const MAX_LABEL_BYTES: usize = 100;
 
+/// The characters besides letters and digits a label may use.
+const LABEL_PUNCTUATION: &str = "-_.+";
+
 /// Check a lane label: it names `<label>.csv` and plots, so it must be a plain file name of
-/// letters, digits, '-', '_', '.', not `.`/`..`, at most 100 bytes and not reserved.
+/// letters, digits, '-', '_', '.', '+' (as in `optimal+deadzone`), not `.`/`..`, at most 100
+/// bytes and not reserved.
 pub fn check_label(label: &str) -> Result<(), String> {
     if label.is_empty() || label.len() > MAX_LABEL_BYTES {
         return Err(format!(
@@ -113,10 +172,10 @@ pub fn check_label(label: &str) -> Result<(), String> {
     }
     if !label
         .chars()
-        .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+        .all(|ch| ch.is_ascii_alphanumeric() || LABEL_PUNCTUATION.contains(ch))
     {
         return Err(format!(
-            "label `{label}` must use only letters, digits, '-', '_', '.' (it names the output files)"
+            "label `{label}` must use only letters, digits, '-', '_', '.', '+' (it names the output files)"
         ));
     }
     if RESERVED_LABELS
@@ -140,7 +199,8 @@ pub const THIRD_ORDER_WB_RADPS: [f64; 3] = [0.5, 1.0, 1.0];
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum AlgorithmParams {
-    /// The classical family (`classical`, `classical-3rd`, `deadzone`).
+    /// The classical family (`classical`, `classical-3rd`, `deadzone` and their
+    /// `+deadzone` forms; the block's parameters in `ClassicalParams::deadzone`).
     Classical(ClassicalParams),
     /// The optimal (LQR) algorithm.
     Optimal(OptimalParams),
@@ -160,6 +220,11 @@ pub struct AlgorithmSpec {
     /// What the user chose, as `--cueing` takes it again: a built-in name, an inline
     /// variant, or a parameter file's absolute path.
     pub choice: String,
+    /// The dead-zone block after an algorithm outside the classical family
+    /// (`optimal+deadzone`, `mpc+deadzone`), run by [`WithDeadZone`]; `None` otherwise (the
+    /// classical family keeps its block in its parameters).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deadzone: Option<DeadZoneParams>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -170,23 +235,51 @@ struct CueingFile {
     classical: Option<ClassicalParams>,
     optimal: Option<OptimalParams>,
     mpc: Option<MpcParams>,
+    deadzone: Option<DeadZoneParams>,
 }
 
 /// Fill what the base algorithm decides: the high-pass order and the dead-zone block.
 fn resolve_classical(algorithm: Algorithm, mut p: ClassicalParams) -> ClassicalParams {
-    match algorithm {
+    match algorithm.without_dead_zone() {
         Algorithm::Classical3rd => {
             p.hp_order.get_or_insert(3);
-        }
-        Algorithm::DeadZone => {
-            p.hp_order.get_or_insert(2);
-            p.deadzone.get_or_insert_with(DeadZoneParams::default);
         }
         _ => {
             p.hp_order.get_or_insert(2);
         }
     }
+    if algorithm.has_dead_zone() {
+        p.deadzone.get_or_insert_with(DeadZoneParams::default);
+    }
     p
+}
+
+/// Check the block's parameters (the ranges of the classical family's `deadzone.*` rows, and
+/// the return at most the threshold); `prefix` is the table holding `deadzone`.
+fn validate_dead_zone(
+    dz: &DeadZoneParams,
+    c: &crate::config::Checker,
+    prefix: &str,
+) -> Result<(), InputError> {
+    let rows: Vec<_> = super::param_table::classical()
+        .into_iter()
+        .filter(|r| r.key.starts_with("deadzone."))
+        .collect();
+    let holder = ClassicalParams {
+        deadzone: Some(*dz),
+        ..ClassicalParams::default()
+    };
+    super::param_table::check_all(&rows, &holder, c, prefix)?;
+    if dz.return_accel_mps2 > dz.threshold_mps2 {
+        return Err(c.error(
+            &format!("{prefix}deadzone.return_accel_mps2"),
+            format!(
+                "value {} must be at most the threshold {} (the return must stay below the perception threshold)",
+                dz.return_accel_mps2, dz.threshold_mps2
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Defaults of a built-in algorithm by name.
@@ -196,10 +289,7 @@ pub fn built_in(name: &str) -> Option<AlgorithmSpec> {
 
 /// Defaults of a built-in algorithm.
 pub fn defaults(algorithm: Algorithm) -> AlgorithmSpec {
-    let params = match algorithm {
-        Algorithm::Classical | Algorithm::DeadZone => {
-            AlgorithmParams::Classical(resolve_classical(algorithm, ClassicalParams::default()))
-        }
+    let params = match algorithm.without_dead_zone() {
         Algorithm::Classical3rd => {
             let mut p = ClassicalParams::default();
             p.x.hp_wb_radps = THIRD_ORDER_WB_RADPS[0];
@@ -209,12 +299,16 @@ pub fn defaults(algorithm: Algorithm) -> AlgorithmSpec {
         }
         Algorithm::Optimal => AlgorithmParams::Optimal(OptimalParams::default()),
         Algorithm::Mpc => AlgorithmParams::Mpc(MpcParams::default()),
+        _ => AlgorithmParams::Classical(resolve_classical(algorithm, ClassicalParams::default())),
     };
+    let deadzone = (algorithm.has_dead_zone() && !matches!(params, AlgorithmParams::Classical(_)))
+        .then(DeadZoneParams::default);
     AlgorithmSpec {
         label: algorithm.name().to_string(),
         algorithm,
         params,
         choice: algorithm.name().to_string(),
+        deadzone,
     }
 }
 
@@ -227,7 +321,23 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
         .clone()
         .unwrap_or_else(|| default_label.to_string());
     check_label(&label).map_err(|why| c.error("label", why))?;
-    let params = if file.algorithm == Algorithm::Mpc {
+    let family = file.algorithm.without_dead_zone();
+    let classical_family = !matches!(family, Algorithm::Optimal | Algorithm::Mpc);
+    if let Some(dz) = &file.deadzone {
+        if !file.algorithm.has_dead_zone() && !classical_family {
+            return Err(c.error(
+                "deadzone",
+                format!(
+                    "a [deadzone] table does not apply to algorithm `{}` (use `{}+deadzone`)",
+                    file.algorithm, file.algorithm
+                ),
+            ));
+        }
+        validate_dead_zone(dz, &c, "")?;
+    }
+    let deadzone = (file.algorithm.has_dead_zone() && !classical_family)
+        .then(|| file.deadzone.unwrap_or_default());
+    let params = if family == Algorithm::Mpc {
         for (given, table) in [
             (file.classical.is_some(), "classical"),
             (file.optimal.is_some(), "optimal"),
@@ -250,7 +360,7 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
                 file.algorithm
             ),
         ));
-    } else if file.algorithm == Algorithm::Optimal {
+    } else if family == Algorithm::Optimal {
         if file.classical.is_some() {
             return Err(c.error(
                 "classical",
@@ -274,7 +384,16 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
             AlgorithmParams::Classical(p) => p,
             AlgorithmParams::Optimal(_) | AlgorithmParams::Mpc(_) => ClassicalParams::default(),
         };
-        let given = file.classical.unwrap_or(base);
+        let mut given = file.classical.unwrap_or(base);
+        if let Some(dz) = file.deadzone {
+            if file.classical.is_some_and(|p| p.deadzone.is_some()) {
+                return Err(c.error(
+                    "deadzone",
+                    "give the dead-zone block once: [deadzone] or [classical.deadzone]",
+                ));
+            }
+            given.deadzone = Some(dz);
+        }
         // Fields the file leaves out take the defaults, which are the same for the family
         // except the high-pass order and the dead-zone block, resolved here.
         let p = resolve_classical(file.algorithm, given);
@@ -286,6 +405,7 @@ pub fn from_toml(source: &Source, default_label: &str) -> Result<AlgorithmSpec, 
         algorithm: file.algorithm,
         params,
         choice: source.name.clone(),
+        deadzone,
     })
 }
 
@@ -304,12 +424,14 @@ fn inline_variant(
     base: Algorithm,
     overrides: &str,
 ) -> Result<AlgorithmSpec, InputError> {
-    let table = match base {
+    let table = match base.without_dead_zone() {
         Algorithm::Optimal => "optimal",
         Algorithm::Mpc => "mpc",
         _ => "classical",
     };
     let mut body = String::new();
+    // `deadzone.KEY` sets the dead-zone block, whatever algorithm carries it.
+    let mut block = String::new();
     for pair in overrides.split(':') {
         let Some((key, value)) = pair.split_once('=') else {
             return Err(InputError::new(
@@ -333,12 +455,15 @@ fn inline_variant(
                 format!("`{key}` in `{item}` is not a parameter name"),
             ));
         }
-        body += &format!("{key} = {}\n", value.trim());
+        match key.strip_prefix("deadzone.") {
+            Some(rest) => block += &format!("{rest} = {}\n", value.trim()),
+            None => body += &format!("{key} = {}\n", value.trim()),
+        }
     }
     let mut label: String = item
         .chars()
         .map(|c| {
-            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+            if c.is_ascii_alphanumeric() || LABEL_PUNCTUATION.contains(c) {
                 c
             } else {
                 '_'
@@ -353,7 +478,10 @@ fn inline_variant(
         });
         label = format!("{}-{hash:016x}", &label[..83]);
     }
-    let text = format!("algorithm = \"{base}\"\nlabel = \"{label}\"\n[{table}]\n{body}");
+    let mut text = format!("algorithm = \"{base}\"\nlabel = \"{label}\"\n[{table}]\n{body}");
+    if !block.is_empty() {
+        text += &format!("[deadzone]\n{block}");
+    }
     let mut spec =
         from_toml(&Source::new(format!("--cueing {item}"), &text), &label).map_err(|mut e| {
             e.line = None;
@@ -441,7 +569,7 @@ impl AlgorithmSpec {
     /// Build the algorithm for step `dt_s`; `mpc` plans in the workspace of the built-in
     /// `default` rig (use [`AlgorithmSpec::build_for_rig`] for another rig).
     pub fn build(&self, dt_s: f64) -> Result<Box<dyn CueingAlgorithm>, BuildError> {
-        Ok(match &self.params {
+        let inner: Box<dyn CueingAlgorithm> = match &self.params {
             AlgorithmParams::Classical(p) => classical::build(*p, dt_s),
             AlgorithmParams::Optimal(p) => Box::new(Optimal::new(*p, dt_s)?),
             AlgorithmParams::Mpc(_) => {
@@ -449,7 +577,20 @@ impl AlgorithmSpec {
                     .map_err(|e| BuildError::Rig(e.to_string()))?;
                 return self.build_for_rig(&rig, dt_s);
             }
-        })
+        };
+        Ok(self.with_dead_zone(inner, dt_s))
+    }
+
+    /// `inner` followed by the dead-zone block when [`AlgorithmSpec::deadzone`] asks for it.
+    fn with_dead_zone(
+        &self,
+        inner: Box<dyn CueingAlgorithm>,
+        dt_s: f64,
+    ) -> Box<dyn CueingAlgorithm> {
+        match self.deadzone {
+            Some(dz) => Box::new(WithDeadZone::new(inner, dz, dt_s)),
+            None => inner,
+        }
     }
 
     /// Build the algorithm for step `dt_s` on `rig` (only `mpc` reads the rig: its
@@ -459,11 +600,12 @@ impl AlgorithmSpec {
         rig: &crate::platform::Rig,
         dt_s: f64,
     ) -> Result<Box<dyn CueingAlgorithm>, BuildError> {
-        Ok(match &self.params {
+        let inner: Box<dyn CueingAlgorithm> = match &self.params {
             AlgorithmParams::Classical(p) => classical::build(*p, dt_s),
             AlgorithmParams::Optimal(p) => Box::new(Optimal::new(*p, dt_s)?),
             AlgorithmParams::Mpc(p) => Box::new(Mpc::new(*p, rig, dt_s)?),
-        })
+        };
+        Ok(self.with_dead_zone(inner, dt_s))
     }
 }
 
@@ -534,5 +676,85 @@ mod tests {
         let err = from_toml(&Source::new("p.toml", bad), "p").unwrap_err();
         assert_eq!(err.line, Some(3));
         assert!(from_toml(&Source::new("p.toml", "algorithm = \"fancy\"\n"), "p").is_err());
+    }
+
+    #[test]
+    fn dead_zone_compositions_resolve() {
+        let specs =
+            parse_list("classical+deadzone,classical-3rd+deadzone,optimal+deadzone,mpc+deadzone")
+                .unwrap();
+        assert_eq!(
+            specs.iter().map(|s| s.label.as_str()).collect::<Vec<_>>(),
+            Algorithm::WITH_DEAD_ZONE.map(Algorithm::name)
+        );
+        // `classical+deadzone` is `deadzone` under its composed name.
+        let old = built_in("deadzone").unwrap();
+        assert_eq!(specs[0].params, old.params);
+        assert_eq!((specs[0].deadzone, old.deadzone), (None, None));
+        match &specs[1].params {
+            AlgorithmParams::Classical(p) => {
+                assert_eq!(p.hp_order, Some(3));
+                assert_eq!(p.deadzone, Some(DeadZoneParams::default()));
+                assert_eq!(p.x.hp_wb_radps, THIRD_ORDER_WB_RADPS[0]);
+            }
+            _ => panic!(),
+        }
+        assert_eq!(
+            specs[2].params,
+            AlgorithmParams::Optimal(OptimalParams::default())
+        );
+        assert_eq!(specs[3].params, AlgorithmParams::Mpc(MpcParams::default()));
+        for s in &specs[2..] {
+            assert_eq!(s.deadzone, Some(DeadZoneParams::default()));
+            assert!(s.algorithm.has_dead_zone());
+        }
+        assert_eq!(
+            Algorithm::OptimalDeadZone.without_dead_zone(),
+            Algorithm::Optimal
+        );
+        assert!(!Algorithm::Optimal.has_dead_zone());
+    }
+
+    #[test]
+    fn dead_zone_parameters_as_for_deadzone() {
+        // Inline: `deadzone.KEY` sets the block of any algorithm that has one.
+        let specs = parse_list(
+            "optimal+deadzone:deadzone.threshold_mps2=0.35:sway.q_rate=20,deadzone:deadzone.return_accel_mps2=0.2",
+        )
+        .unwrap();
+        assert_eq!(specs[0].deadzone.unwrap().threshold_mps2, 0.35);
+        assert_eq!(specs[0].deadzone.unwrap().return_accel_mps2, 0.25);
+        match (&specs[0].params, &specs[1].params) {
+            (AlgorithmParams::Optimal(o), AlgorithmParams::Classical(c)) => {
+                assert_eq!(o.sway.q_rate, 20.0);
+                assert_eq!(c.deadzone.unwrap().return_accel_mps2, 0.2);
+            }
+            _ => panic!(),
+        }
+        assert!(specs[0].label.starts_with("optimal+deadzone"));
+        // A file: a [deadzone] table, for the classical family the same as [classical.deadzone].
+        let text = "algorithm = \"mpc+deadzone\"\n[deadzone]\nthreshold_mps2 = 0.4\n";
+        let spec = from_toml(&Source::new("m.toml", text), "m").unwrap();
+        assert_eq!(spec.deadzone.unwrap().threshold_mps2, 0.4);
+        let text = "algorithm = \"classical-3rd+deadzone\"\n[deadzone]\nthreshold_mps2 = 0.4\n";
+        match from_toml(&Source::new("c.toml", text), "c").unwrap().params {
+            AlgorithmParams::Classical(p) => {
+                assert_eq!(p.deadzone.unwrap().threshold_mps2, 0.4);
+                assert_eq!(p.hp_order, Some(3));
+            }
+            _ => panic!(),
+        }
+        // Errors: the block on an algorithm without one, out of range, return above the
+        // threshold (with its line), given twice.
+        let err = parse_list("optimal:deadzone.threshold_mps2=0.3").unwrap_err();
+        assert!(err.to_string().contains("optimal+deadzone"), "{err}");
+        assert!(parse_list("mpc+deadzone:deadzone.threshold_mps2=-1").is_err());
+        let bad = "algorithm = \"optimal+deadzone\"\n[deadzone]\nthreshold_mps2 = 0.2\nreturn_accel_mps2 = 0.3\n";
+        let err = from_toml(&Source::new("o.toml", bad), "o").unwrap_err();
+        assert_eq!(err.field.as_deref(), Some("deadzone.return_accel_mps2"));
+        assert_eq!(err.line, Some(4));
+        let twice = "algorithm = \"deadzone\"\n[classical.deadzone]\nthreshold_mps2 = 0.3\n[deadzone]\nthreshold_mps2 = 0.3\n";
+        assert!(from_toml(&Source::new("t.toml", twice), "t").is_err());
+        assert!(check_label("optimal+deadzone").is_ok());
     }
 }

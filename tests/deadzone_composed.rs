@@ -42,6 +42,45 @@ fn composed_algorithms_keep_every_pose_inside_the_workspace_in_every_scenario() 
     }
 }
 
+/// A hard manoeuvre (full pull and full right aileron held 2.5 s, as the keyboard gives them)
+/// where the composed algorithms command accelerations above the threshold, so the block
+/// passes commands as well as returning: still every pose inside the workspace.
+#[test]
+fn composed_algorithms_stay_inside_the_workspace_when_the_block_passes_commands() {
+    use washout::aircraft::AircraftModel;
+    use washout::config::Source;
+    use washout::pipeline::{AircraftSource, Rates, fly};
+    use washout::scenario::Scenario;
+    let text = "name = \"hard\"\ndescription = \"full pull and right aileron 2.5 s\"\nduration_s = 15.0\n\
+        [trim]\nairspeed_mps = 50.0\naltitude_m = 1000.0\n\
+        [[event]]\nt_s = 2.0\ncontrol = \"elevator\"\ndelta = -1.0\nramp_s = 0.5\n\
+        [[event]]\nt_s = 2.0\ncontrol = \"aileron\"\ndelta = 1.0\nramp_s = 0.5\n\
+        [[event]]\nt_s = 4.5\ncontrol = \"elevator\"\ndelta = 0.0\nramp_s = 0.5\n\
+        [[event]]\nt_s = 4.5\ncontrol = \"aileron\"\ndelta = 0.0\nramp_s = 0.5\n";
+    let scenario = Scenario::from_toml(&Source::new("hard.toml", text)).unwrap();
+    let model = AircraftModel::load("c172").unwrap();
+    let rig = Rig::load("default").unwrap();
+    let specs = parse_list(&format!("classical+deadzone,{COMPOSED}")).unwrap();
+    let source = AircraftSource::scripted(&model, &scenario, 0.001).unwrap();
+    let result = fly(source, &rig, &specs, Rates::new(1000.0, 100.0).unwrap()).unwrap();
+    let mut passed = 0usize;
+    for lane in &result.lanes {
+        for r in &lane.rows {
+            if let Err(v) = check(&rig, &r.pose) {
+                panic!("{} at {} s: {v}", lane.spec.label, r.t_s);
+            }
+            assert!(r.felt.specific_force_mps2.iter().all(|v| v.is_finite()));
+            passed += r
+                .channels
+                .hp_accel_mps2
+                .iter()
+                .filter(|a| a.abs() > 0.28)
+                .count();
+        }
+    }
+    assert!(passed > 100, "the block passed only {passed} commands");
+}
+
 #[test]
 fn the_block_changes_the_translation_only() {
     // throttle-step: a surge onset well above 0.28 m/s², then sub-threshold washout.

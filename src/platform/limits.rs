@@ -1,12 +1,47 @@
-//! Workspace checks and the limiter that keeps every command inside them.
+//! Workspace checks and the limiter that keeps every command inside them without false cues.
 //!
 //! Checks (reference sheet §5.4): each leg within `[min + margin, max − margin]`; base joint
 //! angle from vertical below its limit; top joint deviation from perpendicular to its radial
 //! direction below its limit; optionally leg speed below `leg_max_speed_mps`.
-//! The limiter never clips legs one by one (that distorts the pose): a pose outside the
-//! workspace is scaled toward neutral along the same direction, `q = s·q_cmd`, with the
-//! largest feasible `s` found by bisection; a command that moves a leg too fast is shortened
-//! along its own direction from the previous pose. Either case sets `limited`.
+//!
+//! # The limiter's law
+//!
+//! The limiter never clips legs one by one (that distorts the pose), and it never lets the
+//! pose jump: a jump of the pose, or of its velocity, is a one-step spike of the specific
+//! force felt at the head ([`super::felt`]). It runs three stages each step, the command `c`
+//! (pose relative to neutral, m and rad) in, the pose `q` let through out:
+//!
+//! 1. **Soft saturation toward neutral along the command's own direction** (pure, smooth).
+//!    A smooth workspace usage `U(q) = (1/β)·ln Σⱼ exp(β·gⱼ(q))` (dimensionless, `β` =
+//!    [`SHARPNESS`]) over the normalised constraints, each `gⱼ ≤ 1` exactly when it holds:
+//!    leg length `±(Lᵢ − L_mid)/h` with `L_mid` mid-stroke and `h` half the stroke less the
+//!    margin; base joint `(1 − cos αᵢ)/(1 − cos α_max)`; top joint `cos²γᵢ / sin²γ_max` with
+//!    `cos γᵢ` the cosine between the leg and its joint's radial direction. The log-sum-exp is
+//!    at least the largest `gⱼ`, so `U ≤ 1` implies every check passes, and unlike that
+//!    maximum it has no kinks where the binding constraint changes. The command's gauge is
+//!    `ρ(c) = 1/s*` with `s*` the first scale where `U(s*·c) = 1` (by bisection): `ρ < 1`
+//!    inside the smooth workspace, `ρ = 1` on its boundary. The target is
+//!    `r = c·σ(ρ)/ρ` with the knee `ρ₀` = [`KNEE`] and
+//!    `σ(ρ) = ρ` for `ρ ≤ ρ₀`, `σ(ρ) = ρ₀ + (1 − ρ₀)·tanh((ρ − ρ₀)/(1 − ρ₀))` beyond:
+//!    the identity inside the knee, `C²` at the knee (`tanh″(0) = 0`, so the felt force is
+//!    continuous there), and `σ < 1` always, so `U(r) < 1` for any command however far out.
+//!    `σ′ ≤ 1`, so the target never moves faster than the command.
+//! 2. **Bounded velocity and acceleration per DOF** (state: the last pose and its velocity
+//!    `v = (qₖ − qₖ₋₁)/Δt`). When landing on the target this step needs at most
+//!    [`MotionBounds`] (`|(r − q)/Δt| ≤ V`, `|((r − q)/Δt − v)/Δt| ≤ A`) the pose is the
+//!    target exactly. Otherwise (a command that jumps, a non-finite one that is held) each
+//!    DOF follows the braking curve `v_des = ṙ + sign(e)·√(A·|e|)` (`e = r − q`, `ṙ` the
+//!    target's velocity; the parabola of braking at `A/2`, leaving `A/2` to follow the
+//!    target), `v_des` clamped to `±V`, with the acceleration `(v_des − v)/Δt` clamped to
+//!    `±A`: it reaches the target without overshoot and lands on it exactly.
+//! 3. **Hard guarantee**: the pose let through must pass [`check`] and the leg speed limit.
+//!    Should stages 1–2 ever propose one that does not (the workspace is not convex), the
+//!    old law acts as a last resort: scale toward neutral by bisection, then shorten the step
+//!    from the last pose by bisection until no leg moves faster than `leg_max_speed_mps`.
+//!    Those steps are counted apart ([`WorkspaceLimiter::hard_steps`]).
+//!
+//! A non-finite command holds the last target (stage 2 brings the pose to rest there). A step
+//! is `limited` when the pose let through differs from the command.
 
 use super::geometry::Rig;
 use super::kinematics::leg_vectors_with_rotation;
@@ -121,19 +156,222 @@ fn bisect(
     best
 }
 
-/// The limiter: remembers the last pose it let through (for the speed check).
+/// Knee `ρ₀` of the soft saturation: commands whose gauge is at most this pass unchanged.
+pub const KNEE: f64 = 0.85;
+
+/// Sharpness `β` of the log-sum-exp workspace usage (1/unit of normalised constraint). At
+/// neutral the usage exceeds the largest constraint by at most `ln 24 / β` ≈ 0.08.
+pub const SHARPNESS: f64 = 40.0;
+
+/// Bisection steps for the gauge (relative precision 2⁻⁵⁰).
+const GAUGE_STEPS: usize = 50;
+
+/// Smooth workspace usage `U(q) = (1/β)·ln Σⱼ exp(β·gⱼ(q))` (dimensionless): `U ≤ 1`
+/// implies [`check`] passes (see the module's law). Infinite for a non-finite pose.
+pub fn usage(rig: &Rig, pose: &Pose) -> f64 {
+    if !pose.is_finite() {
+        return f64::INFINITY;
+    }
+    let r = pose.rotation();
+    let legs = leg_vectors_with_rotation(rig, pose, &r);
+    let mid = 0.5 * (rig.leg_min_m + rig.leg_max_m);
+    let half = 0.5 * (rig.leg_max_m - rig.leg_min_m) - rig.leg_margin_m;
+    let base_den = 1.0 - rig.base_joint_max_angle_rad.cos();
+    let top_den = rig.top_joint_max_angle_rad.sin().powi(2);
+    let mut g = [0.0f64; 24];
+    for (i, l) in legs.iter().enumerate() {
+        let len = l.norm();
+        g[4 * i] = (len - mid) / half;
+        g[4 * i + 1] = (mid - len) / half;
+        g[4 * i + 2] = (1.0 + l.z / len) / base_den;
+        let radial = r * rig.top_joints_m[i];
+        let radial_len = radial.norm();
+        g[4 * i + 3] = if radial_len > 1e-9 {
+            (l.dot(&radial) / (len * radial_len)).powi(2) / top_den
+        } else {
+            0.0
+        };
+    }
+    let top = g.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    if !top.is_finite() {
+        return f64::INFINITY;
+    }
+    top + g
+        .iter()
+        .map(|v| (SHARPNESS * (v - top)).exp())
+        .sum::<f64>()
+        .ln()
+        / SHARPNESS
+}
+
+/// Smallest gauge the bisection resolves: below it (`U(c/ρ_min) < 1`) the gauge is taken as
+/// `ρ_min`, which only matters when the look-ahead gauge is far larger.
+const GAUGE_MIN: f64 = 0.25;
+
+/// Whether `c` is inside the knee (`U(c/ρ₀) < 1`, so `ρ(c) < ρ₀` when `U` grows along rays).
+fn inside_knee(rig: &Rig, c: &Pose) -> bool {
+    usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, 1.0 / KNEE)) < 1.0
+}
+
+/// The gauge `ρ(c) = 1/s*`, `U(s*·c) = 1`, by bisection on `[0, 1/ρ_min]`: at least
+/// [`GAUGE_MIN`]; infinite when even neutral has `U ≥ 1` (a rig with no smooth workspace).
+pub fn gauge(rig: &Rig, c: &Pose) -> f64 {
+    let hi0 = 1.0 / GAUGE_MIN;
+    if usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, hi0)) < 1.0 {
+        return GAUGE_MIN;
+    }
+    if usage(rig, &Pose::NEUTRAL) >= 1.0 {
+        return f64::INFINITY;
+    }
+    let (mut lo, mut hi) = (0.0, hi0);
+    for _ in 0..GAUGE_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, mid)) < 1.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    if lo > 0.0 { 1.0 / lo } else { f64::INFINITY }
+}
+
+/// The soft saturation `σ(ρ)`: identity to the knee, `ρ₀ + (1 − ρ₀)·tanh((ρ − ρ₀)/(1 − ρ₀))`
+/// beyond; `C²`, increasing, below 1.
+pub fn saturation(rho: f64) -> f64 {
+    if rho <= KNEE {
+        rho
+    } else {
+        let w = 1.0 - KNEE;
+        KNEE + w * ((rho - KNEE) / w).tanh()
+    }
+}
+
+/// A `C²` ramp: 0 for `x ≤ 0`, `x³/ε² − x⁴/(2ε³)` on `[0, ε]`, `x − ε/2` beyond; it lies
+/// between 0 and `max(x, 0)`.
+fn ramp(x: f64, eps: f64) -> f64 {
+    if x <= 0.0 {
+        0.0
+    } else if x < eps {
+        x.powi(3) / (eps * eps) - x.powi(4) / (2.0 * eps.powi(3))
+    } else {
+        x - 0.5 * eps
+    }
+}
+
+/// Width `ε` of the smooth maximum of the present and look-ahead gauges.
+const BLEND: f64 = 0.05;
+
+/// Look-ahead `T` of stage 1 (s): the gauge is also taken of the command extrapolated `T`
+/// ahead at its present velocity (one-step difference), to brake a command racing toward
+/// the boundary over about `T`. Off (0): measured on `keyboard-dive-turn`, a 0.3 s look-ahead
+/// on the raw command velocity amplified the command's own acceleration steps into larger
+/// felt-force steps than it removed (a filtered velocity estimate would be needed).
+pub const LOOK_AHEAD_S: f64 = 0.0;
+
+/// Soft-saturation scale `κ = σ(ρ_eff)/ρ_eff ∈ [0, 1]` (stage 1 of the law) for the command
+/// `c` and its look-ahead `c_ahead`: `ρ_eff = ρ(c) + ramp(ρ(c_ahead) − ρ(c))`, a smooth
+/// maximum that is never below `ρ(c)` (so `κ·c` stays inside) and never above the larger
+/// gauge (so it is 1 while both are inside the knee).
+fn soft_scale(rig: &Rig, c: &Pose, c_ahead: &Pose) -> f64 {
+    if inside_knee(rig, c) && inside_knee(rig, c_ahead) {
+        return 1.0;
+    }
+    let rho_c = gauge(rig, c);
+    let rho_a = gauge(rig, c_ahead);
+    let rho = if rho_a.is_finite() {
+        rho_c + ramp(rho_a - rho_c, BLEND)
+    } else {
+        f64::INFINITY
+    };
+    if !rho.is_finite() {
+        return 0.0;
+    }
+    (saturation(rho) / rho).min(1.0)
+}
+
+/// Stage 1 alone, without look-ahead: the command scaled toward neutral by `σ(ρ)/ρ` (the
+/// command itself inside the knee, neutral for a rig without a smooth workspace).
+pub fn soft_saturate(rig: &Rig, c: &Pose) -> Pose {
+    let k = soft_scale(rig, c, c);
+    if k >= 1.0 {
+        *c
+    } else {
+        Pose::lerp(Pose::NEUTRAL, *c, k)
+    }
+}
+
+/// Per-DOF bounds of the limiter's stage 2: `[x, y, z, roll, pitch, yaw]` speed (m/s, rad/s)
+/// and acceleration (m/s², rad/s²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionBounds {
+    /// Largest speed of each DOF (m/s, rad/s).
+    pub speed: [f64; 6],
+    /// Largest acceleration of each DOF while landing on the target (m/s², rad/s²).
+    pub accel: [f64; 6],
+    /// Acceleration of each DOF while closing a gap to the target (m/s², rad/s²).
+    pub catch_up_accel: [f64; 6],
+}
+
+/// Acceleration (m/s², rad/s²) up to which stage 2 lets the pose land exactly on the target
+/// (follow the command unchanged): about 3 g, above anything a cueing algorithm commands in
+/// the built-in scenarios at 1 kHz (measured: at most 11 m/s², the MPC's interpolation
+/// kinks), so it acts only on commands that jump.
+pub const ACCEL_BOUND: f64 = 30.0;
+
+/// Acceleration (m/s², rad/s²) with which stage 2 closes a gap to the target (after a jump,
+/// a held non-finite command or a leg-speed limit): gentle, so catching up is no jolt.
+pub const CATCH_UP_ACCEL: f64 = 3.0;
+
+/// Time constant of stage 2's velocity loop (s): the acceleration is `(v_des − v)/τ_v`.
+const VELOCITY_TIME_S: f64 = 0.005;
+
+/// Time constant of stage 2's position loop near the target (s): `v_des − ṙ = e/τ_p` there,
+/// `τ_p = 4 τ_v` (the cascade is then critically damped, no chatter).
+const POSITION_TIME_S: f64 = 0.02;
+
+impl MotionBounds {
+    /// Bounds for `rig`: translation at most the leg speed limit (a pure translation moves no
+    /// leg faster than itself), rotation at most that over the largest top-joint radius (no
+    /// joint faster than the limit); 1 m/s and 2 rad/s without a limit; acceleration
+    /// [`ACCEL_BOUND`] to land, [`CATCH_UP_ACCEL`] to close a gap.
+    pub fn for_rig(rig: &Rig) -> MotionBounds {
+        let radius = rig
+            .top_joints_m
+            .iter()
+            .map(|p| p.norm())
+            .fold(0.1f64, f64::max);
+        let (v, w) = match rig.leg_max_speed_mps {
+            Some(v) if v.is_finite() && v > 0.0 => (v, v / radius),
+            _ => (1.0, 2.0),
+        };
+        MotionBounds {
+            speed: [v, v, v, w, w, w],
+            accel: [ACCEL_BOUND; 6],
+            catch_up_accel: [CATCH_UP_ACCEL; 6],
+        }
+    }
+}
+
+/// The limiter: its state is the last pose let through, that pose's velocity and the last
+/// target (all relative to neutral, base frame).
 #[derive(Debug, Clone)]
 pub struct WorkspaceLimiter {
     last: Pose,
     last_lengths: [f64; 6],
+    velocity: [f64; 6],
+    last_target: Pose,
+    last_command: Pose,
+    bounds: MotionBounds,
     dt_s: f64,
-    /// Steps on which the limiter acted.
+    /// Steps on which the limiter acted (the pose let through differed from the command).
     pub limited_steps: u64,
+    /// Steps on which the hard last resort (stage 3) had to act.
+    pub hard_steps: u64,
 }
 
 impl WorkspaceLimiter {
-    /// A limiter for the step `dt_s` (s) that starts at `start`, or at neutral when `start`
-    /// is outside the workspace.
+    /// A limiter for the step `dt_s` (s) that starts at rest at `start`, or at neutral when
+    /// `start` is outside the workspace.
     pub fn new(rig: &Rig, start: &Pose, dt_s: f64) -> Self {
         let start = if check(rig, start).is_ok() {
             *start
@@ -144,19 +382,31 @@ impl WorkspaceLimiter {
         WorkspaceLimiter {
             last: start,
             last_lengths: lengths,
+            velocity: [0.0; 6],
+            last_target: start,
+            last_command: start,
+            bounds: MotionBounds::for_rig(rig),
             dt_s,
             limited_steps: 0,
+            hard_steps: 0,
         }
     }
 
-    /// Reset to a pose without counting (start of a run).
-    /// The speed check does not apply: the run starts at rest in this pose.
+    /// The stage-2 bounds in use.
+    pub fn bounds(&self) -> MotionBounds {
+        self.bounds
+    }
+
+    /// Reset to a pose without counting (start of a run): at rest there, or at its soft
+    /// saturation (stage 1) when the pose is beyond the knee. No speed or acceleration bound
+    /// applies: the run starts at rest in this pose.
     pub fn reset(&mut self, rig: &Rig, pose: &Pose) -> Limited {
-        let out = match check(rig, pose) {
+        let target = self.soft_target(rig, pose);
+        let out = match check(rig, &target) {
             Ok(lengths) => Limited {
-                pose: *pose,
+                pose: target,
                 lengths_m: lengths,
-                limited: false,
+                limited: target != *pose,
             },
             Err(_) => {
                 let (p, l) = bisect(rig, &Pose::NEUTRAL, pose, |_, _| true);
@@ -169,36 +419,111 @@ impl WorkspaceLimiter {
         };
         self.last = out.pose;
         self.last_lengths = out.lengths_m;
+        self.velocity = [0.0; 6];
+        self.last_target = out.pose;
+        self.last_command = if pose.is_finite() { *pose } else { out.pose };
         self.limited_steps = u64::from(out.limited);
+        self.hard_steps = 0;
         out
     }
 
-    /// Limit a command. A non-finite command holds the last pose.
-    pub fn apply(&mut self, rig: &Rig, command: &Pose) -> Limited {
-        let (mut pose, mut lengths, mut limited) = match check(rig, command) {
-            Ok(l) => (*command, l, false),
-            Err(_) if !command.is_finite() => (self.last, self.last_lengths, true),
-            Err(_) => {
-                let (p, l) = bisect(rig, &Pose::NEUTRAL, command, |_, _| true);
-                (p, l, true)
+    /// Stage 1: the soft-saturated target for a finite command (the last target for a
+    /// non-finite one).
+    fn soft_target(&self, rig: &Rig, command: &Pose) -> Pose {
+        if !command.is_finite() {
+            return self.last_target;
+        }
+        let (c, c_prev) = (command.to_array(), self.last_command.to_array());
+        let ahead = Pose::from_array(std::array::from_fn(|i| {
+            c[i] + LOOK_AHEAD_S * (c[i] - c_prev[i]) / self.dt_s
+        }));
+        let ahead = if ahead.is_finite() { ahead } else { *command };
+        let k = soft_scale(rig, command, &ahead);
+        if k >= 1.0 {
+            *command
+        } else {
+            Pose::lerp(Pose::NEUTRAL, *command, k)
+        }
+    }
+
+    /// Stage 2: the next pose toward `target` within the speed and acceleration bounds.
+    fn track(&self, target: &Pose) -> Pose {
+        let h = self.dt_s;
+        let (q, r, r_prev) = (
+            self.last.to_array(),
+            target.to_array(),
+            self.last_target.to_array(),
+        );
+        let (vb, ab) = (self.bounds.speed, self.bounds.accel);
+        let lands = (0..6).all(|i| {
+            let v1 = (r[i] - q[i]) / h;
+            v1.abs() <= vb[i] && ((v1 - self.velocity[i]) / h).abs() <= ab[i]
+        });
+        if lands {
+            return *target;
+        }
+        Pose::from_array(std::array::from_fn(|i| {
+            let e = r[i] - q[i];
+            let v = self.velocity[i];
+            let v1 = e / h;
+            if v1.abs() <= vb[i] && ((v1 - v) / h).abs() <= ab[i] {
+                return r[i];
             }
+            let r_dot = (r[i] - r_prev[i]) / h;
+            let ac = self.bounds.catch_up_accel[i];
+            let closing = (ac * e.abs()).sqrt().min(e.abs() / POSITION_TIME_S);
+            let v_des = (r_dot + e.signum() * closing).clamp(-vb[i], vb[i]);
+            let a = ((v_des - v) / h.max(VELOCITY_TIME_S)).clamp(-ab[i], ab[i]);
+            q[i] + (v + a * h) * h
+        }))
+    }
+
+    /// Limit a command (the module's law). A non-finite command holds the last target.
+    pub fn apply(&mut self, rig: &Rig, command: &Pose) -> Limited {
+        let target = self.soft_target(rig, command);
+        let mut proposed = self.track(&target);
+        let step_max = rig.leg_max_speed_mps.map(|v| v * self.dt_s);
+        let too_fast = |l: &[f64; 6]| {
+            step_max.is_some_and(|m| (0..6).any(|i| (l[i] - self.last_lengths[i]).abs() > m))
         };
-        if let Some(v_max) = rig.leg_max_speed_mps {
-            let step_max = v_max * self.dt_s;
-            let too_fast =
-                |l: &[f64; 6]| (0..6).any(|i| (l[i] - self.last_lengths[i]).abs() > step_max);
-            if too_fast(&lengths) {
-                let (p, l) = bisect(rig, &self.last, &pose, |_, l| !too_fast(l));
-                pose = p;
-                lengths = l;
-                limited = true;
+        // Stage 2, leg speed: a step that moves a leg too fast is shortened along its own
+        // direction by the ratio of the limit to the fastest leg's speed (leg lengths are
+        // nearly linear over one step), so the pose moves at the limit without a jerk.
+        if let (Some(m), Ok(l)) = (step_max, check(rig, &proposed)) {
+            let fastest = (0..6)
+                .map(|i| (l[i] - self.last_lengths[i]).abs())
+                .fold(0.0, f64::max);
+            if fastest > m {
+                proposed = Pose::lerp(self.last, proposed, 0.999 * m / fastest);
             }
         }
+        let (pose, lengths) = match check(rig, &proposed) {
+            Ok(l) if !too_fast(&l) => (proposed, l),
+            first => {
+                // Stage 3, the hard last resort.
+                self.hard_steps += 1;
+                let (mut p, mut l) = match first {
+                    Ok(l) => (proposed, l),
+                    Err(_) => bisect(rig, &Pose::NEUTRAL, &proposed, |_, _| true),
+                };
+                if too_fast(&l) {
+                    (p, l) = bisect(rig, &self.last, &p, |_, l| !too_fast(l));
+                }
+                (p, l)
+            }
+        };
+        let limited = pose != *command;
         if limited {
             self.limited_steps += 1;
         }
+        let (q, q_prev) = (pose.to_array(), self.last.to_array());
+        self.velocity = std::array::from_fn(|i| (q[i] - q_prev[i]) / self.dt_s);
         self.last = pose;
         self.last_lengths = lengths;
+        self.last_target = target;
+        if command.is_finite() {
+            self.last_command = *command;
+        }
         Limited {
             pose,
             lengths_m: lengths,

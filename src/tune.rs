@@ -15,6 +15,8 @@
 use crate::aircraft::AircraftModel;
 use crate::cueing::MotionSample;
 use crate::cueing::classical::ClassicalParams;
+use crate::cueing::mpc::MpcParams;
+use crate::cueing::optimal::OptimalParams;
 use crate::cueing::param_table::{self, Param};
 use crate::cueing::params::{AlgorithmParams, AlgorithmSpec};
 use crate::error::{Error, InputError, Result};
@@ -126,30 +128,86 @@ pub fn cost(scores: &[ScenarioScore]) -> f64 {
         .sum()
 }
 
-/// One searched parameter: its row of the classical family's table and its search range.
-type Field = (Param<ClassicalParams>, f64, f64);
+/// One searched parameter of any family: its search range (SI units) and where its value
+/// lives in [`AlgorithmParams`].
+#[derive(Clone, Copy)]
+enum Field {
+    Classical(Param<ClassicalParams>, f64, f64),
+    Optimal(Param<OptimalParams>, f64, f64),
+    Mpc(Param<MpcParams>, f64, f64),
+}
 
-/// The searched parameters of a classical-family parameter set: the rows of
-/// [`param_table::classical`] with a tuning range that apply to it (scales, high-pass
-/// frequencies and damping, tilt low-pass frequencies, the tilt-rate limit, rotational
-/// breaks; the 3rd-order breaks and the dead-zone settings where the algorithm has them).
-fn fields(p: &ClassicalParams) -> Vec<Field> {
-    param_table::classical()
+impl Field {
+    fn range(&self) -> (f64, f64) {
+        match self {
+            Field::Classical(_, lo, hi) | Field::Optimal(_, lo, hi) | Field::Mpc(_, lo, hi) => {
+                (*lo, *hi)
+            }
+        }
+    }
+
+    fn get(&self, params: &AlgorithmParams) -> f64 {
+        match (self, params) {
+            (Field::Classical(row, ..), AlgorithmParams::Classical(p)) => row.get(p),
+            (Field::Optimal(row, ..), AlgorithmParams::Optimal(p)) => row.get(p),
+            (Field::Mpc(row, ..), AlgorithmParams::Mpc(p)) => row.get(p),
+            _ => f64::NAN,
+        }
+    }
+
+    fn set(&self, params: &mut AlgorithmParams, v: f64) {
+        match (self, params) {
+            (Field::Classical(row, ..), AlgorithmParams::Classical(p)) => row.set(p, v),
+            (Field::Optimal(row, ..), AlgorithmParams::Optimal(p)) => row.set(p, v),
+            (Field::Mpc(row, ..), AlgorithmParams::Mpc(p)) => row.set(p, v),
+            _ => {}
+        }
+    }
+}
+
+fn searched_rows<P: Copy>(table: Vec<Param<P>>, p: &P) -> Vec<(Param<P>, f64, f64)> {
+    table
         .into_iter()
         .filter(|row| (row.applies)(p))
         .filter_map(|row| row.tune.map(|(lo, hi)| (row, lo, hi)))
         .collect()
 }
 
-fn get(p: &ClassicalParams, fields: &[Field]) -> Vec<f64> {
-    fields.iter().map(|(row, _, _)| row.get(p)).collect()
+/// The searched parameters: the rows of the family's table ([`param_table`]) with a tuning
+/// range that apply to the parameter set. Classical family: scales, high-pass frequencies
+/// and damping, tilt low-pass frequencies, the tilt-rate limit, rotational breaks, the
+/// 3rd-order breaks and the dead-zone settings where the algorithm has them. Optimal: the
+/// scales, the input model's bandwidth and the surge and sway weights. MPC: the scales and
+/// the cost weights.
+fn fields(params: &AlgorithmParams) -> Vec<Field> {
+    match params {
+        AlgorithmParams::Classical(p) => searched_rows(param_table::classical(), p)
+            .into_iter()
+            .map(|(r, lo, hi)| Field::Classical(r, lo, hi))
+            .collect(),
+        AlgorithmParams::Optimal(p) => searched_rows(param_table::optimal(), p)
+            .into_iter()
+            .map(|(r, lo, hi)| Field::Optimal(r, lo, hi))
+            .collect(),
+        AlgorithmParams::Mpc(p) => searched_rows(param_table::mpc(), p)
+            .into_iter()
+            .map(|(r, lo, hi)| Field::Mpc(r, lo, hi))
+            .collect(),
+    }
 }
 
-fn set(p: &mut ClassicalParams, fields: &[Field], v: &[f64]) {
-    for ((row, lo, hi), x) in fields.iter().zip(v) {
-        row.set(p, x.exp().clamp(*lo, *hi));
+fn get(p: &AlgorithmParams, fields: &[Field]) -> Vec<f64> {
+    fields.iter().map(|f| f.get(p)).collect()
+}
+
+fn set(p: &mut AlgorithmParams, fields: &[Field], v: &[f64]) {
+    for (f, x) in fields.iter().zip(v) {
+        let (lo, hi) = f.range();
+        f.set(p, x.exp().clamp(lo, hi));
     }
-    if let Some(dz) = &mut p.deadzone {
+    if let AlgorithmParams::Classical(c) = p
+        && let Some(dz) = &mut c.deadzone
+    {
         dz.return_accel_mps2 = dz.return_accel_mps2.min(dz.threshold_mps2);
     }
 }
@@ -174,9 +232,7 @@ struct Problem<'a> {
 impl Problem<'_> {
     fn spec_for(&self, x: &[f64]) -> AlgorithmSpec {
         let mut spec = self.base.clone();
-        if let AlgorithmParams::Classical(p) = &mut spec.params {
-            set(p, &self.fields, x);
-        }
+        set(&mut spec.params, &self.fields, x);
         spec
     }
 }
@@ -224,22 +280,18 @@ pub struct Search {
     pub iterations: u64,
 }
 
-/// Tuning is available for the classical family (classical, classical-3rd, deadzone).
+/// Tuning is available for every family that has searched parameters (all built-in ones).
 pub fn check_tunable(base: &AlgorithmSpec) -> std::result::Result<(), InputError> {
-    classical_params(base).map(|_| ())
-}
-
-fn classical_params(base: &AlgorithmSpec) -> std::result::Result<&ClassicalParams, InputError> {
-    match &base.params {
-        AlgorithmParams::Classical(p) => Ok(p),
-        AlgorithmParams::Optimal(_) | AlgorithmParams::Mpc(_) => Err(InputError::new(
+    if fields(&base.params).is_empty() {
+        return Err(InputError::new(
             "--cueing",
-            "tuning is available for the classical family (classical, classical-3rd, deadzone)",
-        )),
+            format!("`{}` has no parameters to tune", base.label),
+        ));
     }
+    Ok(())
 }
 
-/// Tune the classical-family `base` on `motions`; `progress` is told the evaluation count.
+/// Tune `base` on `motions`; `progress` is told the evaluation count.
 pub fn tune(
     base: &AlgorithmSpec,
     motions: &[Motion],
@@ -253,9 +305,12 @@ pub fn tune(
         starts,
         iterations,
     } = search;
-    let p0 = classical_params(base)?;
-    let searched = fields(p0);
-    let x0: Vec<f64> = get(p0, &searched).iter().map(|v| v.ln()).collect();
+    check_tunable(base)?;
+    let searched = fields(&base.params);
+    let x0: Vec<f64> = get(&base.params, &searched)
+        .iter()
+        .map(|v| v.max(1e-12).ln())
+        .collect();
     let evaluations = AtomicUsize::new(0);
     let scores0 = score(base, motions, rig, rates)?;
     let cost_before = cost(&scores0);
@@ -313,9 +368,7 @@ pub fn tune(
     }
     let (cost_after, x) = best.ok_or_else(|| Error::internal("no optimiser result"))?;
     let mut spec = base.clone();
-    if let AlgorithmParams::Classical(p) = &mut spec.params {
-        set(p, &searched, &x);
-    }
+    set(&mut spec.params, &searched, &x);
     if cost_after >= cost_before {
         spec = base.clone();
     }
@@ -327,23 +380,33 @@ pub fn tune(
     })
 }
 
-/// The preset file for `--cueing preset.toml`.
+/// The preset file for `--cueing preset.toml`: the algorithm, the label and the family's
+/// parameter table.
 pub fn preset_toml(spec: &AlgorithmSpec, label: &str) -> Result<String> {
     #[derive(serde::Serialize)]
     struct Preset<'a> {
         algorithm: &'a str,
         label: &'a str,
-        classical: &'a ClassicalParams,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        classical: Option<&'a ClassicalParams>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        optimal: Option<&'a OptimalParams>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        mpc: Option<&'a MpcParams>,
     }
-    let AlgorithmParams::Classical(p) = &spec.params else {
-        return Err(Error::internal("only classical-family presets are written"));
-    };
-    let body = toml::to_string(&Preset {
+    let mut preset = Preset {
         algorithm: spec.algorithm.name(),
         label,
-        classical: p,
-    })
-    .map_err(|e| Error::internal(e.to_string()))?;
+        classical: None,
+        optimal: None,
+        mpc: None,
+    };
+    match &spec.params {
+        AlgorithmParams::Classical(p) => preset.classical = Some(p),
+        AlgorithmParams::Optimal(p) => preset.optimal = Some(p),
+        AlgorithmParams::Mpc(p) => preset.mpc = Some(p),
+    }
+    let body = toml::to_string(&preset).map_err(|e| Error::internal(e.to_string()))?;
     Ok(format!(
         "# Written by `washout tune`; use with --cueing THIS_FILE.\n{body}"
     ))

@@ -99,7 +99,7 @@ fn a_failing_solver_falls_back_to_the_previous_plan_then_to_neutral() {
     let poses = drive(&mut mpc, 5000);
     let c = mpc.counters();
     assert_eq!(c.control_steps, 500);
-    assert!(c.failed_solves > 4 * 500 / 2, "{c:?}");
+    assert!(c.failed_solves > 500 / 2, "{c:?}");
     assert!(c.fallback_control_steps > 250, "{c:?}");
     for p in &poses {
         assert!(p.is_finite() && check(&rig, p).is_ok(), "{p:?}");
@@ -149,7 +149,7 @@ fn a_failing_solver_falls_back_to_the_previous_plan_then_to_neutral() {
     }
     let c = good.counters();
     let solves = c.control_steps - before.control_steps;
-    assert_eq!(c.failed_solves - before.failed_solves, 4 * solves, "{c:?}");
+    assert_eq!(c.failed_solves - before.failed_solves, solves, "{c:?}");
     assert_eq!(
         c.fallback_control_steps - before.fallback_control_steps,
         solves

@@ -13,7 +13,7 @@ use washout::tune;
 /// Arguments of `tune`.
 #[derive(clap::Args)]
 pub struct TuneArgs {
-    /// Base algorithm (classical, classical-3rd, deadzone) or a parameter file.
+    /// Base algorithm (any built-in name, e.g. classical, optimal, mpc) or a parameter file.
     #[arg(long, default_value = "classical")]
     cueing: String,
     #[command(flatten)]

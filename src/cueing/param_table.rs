@@ -330,11 +330,14 @@ pub fn classical() -> Vec<Param<ClassicalParams>> {
 pub fn optimal() -> Vec<Param<OptimalParams>> {
     type P = Param<OptimalParams>;
     let mut t = vec![
-        P::new("scale", "scale (force)", "", (0.0, 2.0), |p| &mut p.scale).slider(0.0, 1.5),
+        P::new("scale", "scale (force)", "", (0.0, 2.0), |p| &mut p.scale)
+            .slider(0.0, 1.5)
+            .tune(0.1, 1.5),
         P::new("rotational_scale", "scale (rate)", "", (0.0, 2.0), |p| {
             &mut p.rotational_scale
         })
-        .slider(0.0, 1.5),
+        .slider(0.0, 1.5)
+        .tune(0.1, 1.5),
         P::new(
             "specific_force_limit_mps2",
             "force limit",
@@ -356,7 +359,8 @@ pub fn optimal() -> Vec<Param<OptimalParams>> {
             (1e-3, 100.0),
             |p| &mut p.input_bandwidth_radps,
         )
-        .slider(0.1, 5.0),
+        .slider(0.1, 5.0)
+        .tune(0.1, 5.0),
         P::new("otolith.gain", "otolith gain", "", (1e-3, 100.0), |p| {
             &mut p.otolith.gain
         }),
@@ -465,7 +469,8 @@ macro_rules! coupled_rows {
                 (0.0, 1e9),
                 |p: &mut OptimalParams| &mut p.$channel.q_force,
             )
-            .log_slider(0.01, 100.0),
+            .log_slider(0.01, 100.0)
+            .tune(0.05, 20.0),
             Param::new(
                 concat!(stringify!($channel), ".q_rate"),
                 concat!(stringify!($channel), " Q rate error"),
@@ -473,7 +478,8 @@ macro_rules! coupled_rows {
                 (0.0, 1e9),
                 |p: &mut OptimalParams| &mut p.$channel.q_rate,
             )
-            .log_slider(0.01, 100.0),
+            .log_slider(0.01, 100.0)
+            .tune(0.5, 200.0),
             Param::new(
                 concat!(stringify!($channel), ".rd_position_integral"),
                 concat!(stringify!($channel), " R_d ∫position"),
@@ -488,21 +494,24 @@ macro_rules! coupled_rows {
                 (0.0, 1e9),
                 |p: &mut OptimalParams| &mut p.$channel.rd_position,
             )
-            .log_slider(0.01, 1000.0),
+            .log_slider(0.01, 1000.0)
+            .tune(0.5, 500.0),
             Param::new(
                 concat!(stringify!($channel), ".rd_velocity"),
                 concat!(stringify!($channel), " R_d velocity"),
                 "",
                 (0.0, 1e9),
                 |p: &mut OptimalParams| &mut p.$channel.rd_velocity,
-            ),
+            )
+            .tune(0.02, 50.0),
             Param::new(
                 concat!(stringify!($channel), ".rd_angle"),
                 concat!(stringify!($channel), " R_d tilt angle"),
                 "",
                 (0.0, 1e9),
                 |p: &mut OptimalParams| &mut p.$channel.rd_angle,
-            ),
+            )
+            .tune(0.002, 5.0),
             Param::new(
                 concat!(stringify!($channel), ".r_accel"),
                 concat!(stringify!($channel), " R accel"),
@@ -510,7 +519,8 @@ macro_rules! coupled_rows {
                 (1e-9, 1e9),
                 |p: &mut OptimalParams| &mut p.$channel.r_accel,
             )
-            .log_slider(0.001, 10.0),
+            .log_slider(0.001, 10.0)
+            .tune(0.002, 5.0),
             Param::new(
                 concat!(stringify!($channel), ".r_rate"),
                 concat!(stringify!($channel), " R tilt rate"),
@@ -518,7 +528,8 @@ macro_rules! coupled_rows {
                 (1e-9, 1e9),
                 |p: &mut OptimalParams| &mut p.$channel.r_rate,
             )
-            .log_slider(0.01, 100.0),
+            .log_slider(0.01, 100.0)
+            .tune(0.2, 500.0),
         ]
     };
 }
@@ -602,7 +613,7 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
             &mut p.q_force_z
         })
         .tune(0.1, 10.0),
-        weight("q_rate", "Q rate", "(rad/s)⁻²/s", |p| &mut p.q_rate).tune(10.0, 3000.0),
+        weight("q_rate", "Q rate", "(rad/s)⁻²/s", |p| &mut p.q_rate).tune(100.0, 30000.0),
         weight("w_position", "pull x", "m⁻²/s", |p| &mut p.w_position).tune(0.1, 20.0),
         weight("w_velocity", "pull ẋ", "(m/s)⁻²/s", |p| {
             &mut p.w_velocity
@@ -648,6 +659,14 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
             |p| &mut p.accel_limit_mps2,
         )
         .slider(0.5, 20.0),
+        P::new(
+            "leg_stroke_share",
+            "leg stroke share",
+            "",
+            (0.05, 1.0),
+            |p| &mut p.leg_stroke_share,
+        )
+        .slider(0.3, 1.0),
         P::new("workspace_share.x", "share x", "", (0.0, 1.0), |p| {
             &mut p.workspace_share.x
         }),

@@ -72,6 +72,12 @@ impl SwitchableCueing {
         self.algorithm.as_ref()
     }
 
+    /// Hand the future input to the running algorithm (see
+    /// [`CueingAlgorithm::set_preview`]).
+    pub fn set_preview(&mut self, future: &[MotionSample], spacing_s: f64) {
+        self.algorithm.set_preview(future, spacing_s);
+    }
+
     /// Advance one step: the algorithm's output plus the decaying hand-over offset.
     pub fn step(&mut self, input: &MotionSample) -> CueOutput {
         let mut out = self.algorithm.step(input);

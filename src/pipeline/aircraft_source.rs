@@ -238,6 +238,12 @@ impl MotionSource for AircraftSource {
         })
     }
 
+    /// Known only while a script that ends the flight plays (headless runs): the pilot's
+    /// controls, and a script that hands back to the pilot, are not.
+    fn future_is_known(&self) -> bool {
+        self.script.as_ref().is_some_and(|s| s.ends_flight)
+    }
+
     fn describe(&self) -> serde_json::Value {
         let v = self.trim.state.velocity_body_mps;
         serde_json::json!({

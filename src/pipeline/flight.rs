@@ -1,14 +1,26 @@
 //! The one step loop: a motion source feeds every lane at the fixed step; the flight ends
 //! with a typed [`Termination`].
+//!
+//! Preview: when a lane's algorithm asks for the future input (`mpc:preview=true`) and the
+//! source's future is fixed ([`MotionSource::future_is_known`]: a scripted scenario, a
+//! recording), the flight reads the source ahead by the longest such horizon and hands each
+//! preview lane the samples ahead, every [`PREVIEW_SPACING_S`], before its step. The lanes
+//! still see every sample at its own time, so the rows are those of the same flight. With a
+//! pilot or a live simulator the future is not known: the algorithm gets no preview and runs
+//! causal, which its diagnostics in `run.json` show.
 
 use super::lane::Lane;
 use super::rates::Rates;
 use super::sink::{Counted, KeepRows, RowSink};
 use super::source::{MotionSource, SourceEnd, SourceSample};
 use super::{Row, Termination};
-use crate::cueing::AlgorithmSpec;
+use crate::cueing::{AlgorithmSpec, MotionSample};
 use crate::error::Result;
 use crate::platform::Rig;
+use std::collections::VecDeque;
+
+/// Spacing of the future samples handed to a preview lane (s), or the step if longer.
+pub const PREVIEW_SPACING_S: f64 = 0.01;
 
 /// What one step produced.
 #[derive(Debug, Clone, Copy)]
@@ -31,6 +43,12 @@ pub struct Flight<S: MotionSource> {
     last: Option<SourceSample>,
     rows: Vec<Row>,
     ended: Option<Termination>,
+    /// Samples read ahead of the step for preview lanes, the next step's first.
+    ahead: VecDeque<SourceSample>,
+    /// How the source ended while reading ahead, handed on once `ahead` is empty.
+    ahead_end: Option<SourceEnd>,
+    /// The future handed to preview lanes (scratch).
+    preview: Vec<MotionSample>,
 }
 
 impl<S: MotionSource> Flight<S> {
@@ -49,7 +67,70 @@ impl<S: MotionSource> Flight<S> {
             step_index: 0,
             last: None,
             ended: None,
+            ahead: VecDeque::new(),
+            ahead_end: None,
+            preview: Vec::new(),
         })
+    }
+
+    /// Steps to read ahead: the longest preview horizon of any lane, if the source's future
+    /// is known; 0 otherwise.
+    fn preview_steps(&self) -> usize {
+        if !self.source.future_is_known() {
+            return 0;
+        }
+        let horizon_s = self
+            .lanes
+            .iter()
+            .filter_map(Lane::preview_horizon_s)
+            .fold(0.0, f64::max);
+        if horizon_s.is_finite() && horizon_s > 0.0 {
+            (horizon_s / self.dt_s).ceil().min(1e7) as usize
+        } else {
+            0
+        }
+    }
+
+    /// The source's sample for step `step_index`: read directly, or from the samples read
+    /// ahead, after reading ahead to `preview_steps` beyond it.
+    fn next_sample(&mut self, t_s: f64) -> std::result::Result<SourceSample, SourceEnd> {
+        let wanted = self.preview_steps();
+        if wanted == 0 && self.ahead.is_empty() && self.ahead_end.is_none() {
+            return self.source.next(t_s, self.dt_s);
+        }
+        while self.ahead_end.is_none() && self.ahead.len() <= wanted {
+            let t = (self.step_index + self.ahead.len() as u64) as f64 * self.dt_s;
+            match self.source.next(t, self.dt_s) {
+                Ok(sample) => self.ahead.push_back(sample),
+                Err(end) => self.ahead_end = Some(end),
+            }
+        }
+        match self.ahead.pop_front() {
+            Some(sample) => Ok(sample),
+            None => Err(self.ahead_end.take().unwrap_or(SourceEnd::EndOfInput)),
+        }
+    }
+
+    /// Hand every preview lane the samples read ahead (after the one it steps with now).
+    fn hand_out_preview(&mut self) {
+        if self.ahead.is_empty() && self.ahead_end.is_none() {
+            return;
+        }
+        let stride = ((PREVIEW_SPACING_S / self.dt_s).round() as usize).max(1);
+        let spacing_s = stride as f64 * self.dt_s;
+        self.preview.clear();
+        self.preview.extend(
+            self.ahead
+                .iter()
+                .skip(stride - 1)
+                .step_by(stride)
+                .map(|s| s.motion),
+        );
+        for lane in &mut self.lanes {
+            if lane.preview_horizon_s().is_some() {
+                lane.set_preview(&self.preview, spacing_s);
+            }
+        }
     }
 
     /// Advance one step: the first puts every lane at rest for the source's first motion.
@@ -59,7 +140,7 @@ impl<S: MotionSource> Flight<S> {
             return Err(end.clone());
         }
         let t_s = self.t_s();
-        let sample = match self.source.next(t_s, self.dt_s) {
+        let sample = match self.next_sample(t_s) {
             Ok(sample) => sample,
             Err(end) => {
                 let termination = Termination::from_source(end, t_s);
@@ -68,6 +149,7 @@ impl<S: MotionSource> Flight<S> {
             }
         };
         self.rows.clear();
+        self.hand_out_preview();
         let first = self.step_index == 0;
         for lane in &mut self.lanes {
             self.rows.push(if first {
@@ -217,6 +299,7 @@ impl<S: MotionSource> Flight<S> {
                     LaneLog {
                         spec: lane.spec().clone(),
                         parameters: lane.parameters(),
+                        diagnostics: lane.diagnostics(),
                         limited_steps: lane.limited_steps(),
                         logged_rows: rows.len() as u64,
                         rows,
@@ -235,6 +318,8 @@ pub struct LaneLog {
     pub spec: AlgorithmSpec,
     /// Its full parameters.
     pub parameters: serde_json::Value,
+    /// Its run-time counters (the MPC's solves and fallbacks), if it has any.
+    pub diagnostics: Option<serde_json::Value>,
     /// Steps at which the workspace limiter acted.
     pub limited_steps: u64,
     /// Rows logged at the log rate (in `rows`, or streamed to a sink).

@@ -9,6 +9,8 @@ use crate::platform::{FeltMotion, FeltMotionTracker, Limited, Rig, WorkspaceLimi
 /// One algorithm's chain, stepped at the flight's fixed rate.
 pub struct Lane {
     spec: AlgorithmSpec,
+    /// The rig the algorithm is designed for (the MPC plans in its workspace).
+    rig: Rig,
     cueing: SwitchableCueing,
     limiter: WorkspaceLimiter,
     felt: FeltMotionTracker,
@@ -18,9 +20,10 @@ pub struct Lane {
 impl Lane {
     /// Design the algorithm for step `dt_s`; a design failure is bad input naming the lane.
     pub fn new(spec: AlgorithmSpec, rig: &Rig, dt_s: f64) -> Result<Lane> {
-        let algorithm = build(&spec, dt_s)?;
+        let algorithm = build(&spec, rig, dt_s)?;
         Ok(Lane {
             spec,
+            rig: rig.clone(),
             cueing: SwitchableCueing::new(algorithm, dt_s),
             limiter: WorkspaceLimiter::new(rig, &Pose::NEUTRAL, dt_s),
             felt: FeltMotionTracker::new(rig, &Pose::NEUTRAL, dt_s),
@@ -41,6 +44,21 @@ impl Lane {
     /// Steps at which the workspace limiter acted.
     pub fn limited_steps(&self) -> u64 {
         self.limiter.limited_steps
+    }
+
+    /// The algorithm's run-time counters, for `run.json` (the MPC's solves and fallbacks).
+    pub fn diagnostics(&self) -> Option<serde_json::Value> {
+        self.cueing.algorithm().diagnostics()
+    }
+
+    /// How far ahead (s) the algorithm wants the future input, if it runs in a preview mode.
+    pub fn preview_horizon_s(&self) -> Option<f64> {
+        self.cueing.algorithm().preview_horizon_s()
+    }
+
+    /// Hand the future input to the algorithm before the next step.
+    pub fn set_preview(&mut self, future: &[MotionSample], spacing_s: f64) {
+        self.cueing.set_preview(future, spacing_s);
     }
 
     /// Put every stage at rest for `sample` (the first instant of a flight, or a lane added
@@ -76,17 +94,17 @@ impl Lane {
 
     /// Switch to another algorithm or parameter set mid-flight, without a jump.
     pub fn switch_to(&mut self, spec: AlgorithmSpec) -> Result<()> {
-        let algorithm = build(&spec, self.dt_s)?;
+        let algorithm = build(&spec, &self.rig, self.dt_s)?;
         self.cueing.switch_to(algorithm);
         self.spec = spec;
         Ok(())
     }
 }
 
-/// Design `spec` for step `dt_s`; a design failure is bad input naming the algorithm as the
-/// user chose it.
-fn build(spec: &AlgorithmSpec, dt_s: f64) -> Result<Box<dyn CueingAlgorithm>> {
-    spec.build(dt_s).map_err(|e| {
+/// Design `spec` for `rig` and step `dt_s`; a design failure is bad input naming the
+/// algorithm as the user chose it.
+fn build(spec: &AlgorithmSpec, rig: &Rig, dt_s: f64) -> Result<Box<dyn CueingAlgorithm>> {
+    spec.build_for_rig(rig, dt_s).map_err(|e| {
         Error::from(InputError::new(
             format!("algorithm `{}`", spec.choice),
             format!("cannot design `{}`: {e}", spec.label),
@@ -107,6 +125,7 @@ fn row(
         aircraft,
         motion: *sample,
         felt,
+        command: cue.pose,
         pose: limited.pose,
         legs_m: limited.lengths_m,
         limited: limited.limited,

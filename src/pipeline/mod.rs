@@ -52,6 +52,8 @@ pub struct Row {
     pub motion: MotionSample,
     /// What the pilot feels on the platform.
     pub felt: FeltMotion,
+    /// The platform pose the cueing commanded, before the workspace limiter.
+    pub command: Pose,
     /// The platform pose after the workspace limiter.
     pub pose: Pose,
     /// The six actuator lengths (m).

@@ -83,6 +83,10 @@ impl MotionSource for RecordedSource {
     fn describe(&self) -> serde_json::Value {
         serde_json::json!({"kind": "recording", "input": self.name, "samples": self.samples.len()})
     }
+
+    fn future_is_known(&self) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]

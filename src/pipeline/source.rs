@@ -35,6 +35,13 @@ pub trait MotionSource {
 
     /// A description for `run.json` (`{"kind": …, …}`).
     fn describe(&self) -> serde_json::Value;
+
+    /// Whether the motion ahead is fixed before it is flown (a scripted scenario flown to
+    /// its end, a recording), so that a flight may read ahead for algorithms in a preview
+    /// mode. False for anything a pilot or a live simulator drives.
+    fn future_is_known(&self) -> bool {
+        false
+    }
 }
 
 impl<S: MotionSource + ?Sized> MotionSource for Box<S> {
@@ -44,5 +51,9 @@ impl<S: MotionSource + ?Sized> MotionSource for Box<S> {
 
     fn describe(&self) -> serde_json::Value {
         (**self).describe()
+    }
+
+    fn future_is_known(&self) -> bool {
+        (**self).future_is_known()
     }
 }

@@ -13,10 +13,10 @@
 //! second-order motion at `washout_radps`, within the control bounds. The pose sent on is
 //! clamped into the workspace box, which every IK pose in it satisfies.
 
+use super::joint::JointQp;
 use super::model::{ChannelKind, ChannelModel, ChannelSpec, DiscreteModel};
 use super::params::MpcParams;
 use super::qp::CondensedQp;
-use super::solver::QpSolver;
 use super::workspace::WorkspaceBox;
 use crate::cueing::{
     ChannelSignals, CueOutput, CueingAlgorithm, MotionSample, scale_rates, scale_specific_force,
@@ -30,19 +30,20 @@ use nalgebra::DVector;
 pub struct MpcCounters {
     /// Control steps at which the QPs were solved.
     pub control_steps: u64,
-    /// Channel solves that failed and fell back (previous plan, then washout).
+    /// Solves that failed and fell back (previous plan, then washout).
     pub failed_solves: u64,
     /// Control steps on which at least one channel ran on its fallback.
     pub fallback_control_steps: u64,
     /// Constraints added to the active sets, summed over all solves.
     pub solver_iterations: u64,
+    /// Control steps solved with the future input handed over (preview mode).
+    pub preview_control_steps: u64,
 }
 
 struct Channel {
     model: ChannelModel,
     sim: DiscreteModel,
     qp: CondensedQp,
-    solver: QpSolver,
     z: DVector<f64>,
     u_applied: DVector<f64>,
     plan: Vec<f64>,
@@ -80,6 +81,7 @@ pub struct Mpc {
     params: MpcParams,
     workspace: WorkspaceBox,
     channels: Vec<Channel>,
+    joint: JointQp,
     dt_s: f64,
     grid_s: f64,
     steps_per_control: u64,
@@ -122,7 +124,7 @@ impl Mpc {
                 p.control_rate_hz
             )));
         }
-        let workspace = WorkspaceBox::new(rig, p.workspace_share.to_array());
+        let workspace = WorkspaceBox::new(rig, p.workspace_share.to_array(), p.leg_stroke_share);
         if workspace.half_width.iter().take(5).any(|b| *b <= 0.0) {
             return Err(MpcError::NoWorkspace);
         }
@@ -209,26 +211,30 @@ impl Mpc {
                 let grid = model.discretise(grid_s);
                 let sim = model.discretise(dt_s);
                 let qp = CondensedQp::new(&model, &grid, grid_s, steps, p.blocks());
-                let solver = QpSolver::new(&qp.p, &qp.a_in, max_iter);
                 let (nz, nu) = (model.states(), model.controls());
                 Channel {
                     model,
                     sim,
                     qp,
-                    solver,
                     z: DVector::zeros(nz),
                     u_applied: DVector::zeros(nu),
                     plan: Vec::new(),
                     plan_age_s: 0.0,
                 }
             })
-            .collect();
+            .collect::<Vec<Channel>>();
+        let joint = JointQp::new(
+            &channels.iter().map(|c| &c.qp).collect::<Vec<_>>(),
+            workspace.legs,
+            max_iter,
+        );
         let control_period_s = 1.0 / p.control_rate_hz;
         let steps_per_control = (control_period_s / dt_s).round().max(1.0) as u64;
         Ok(Mpc {
             params,
             workspace,
             channels,
+            joint,
             dt_s,
             grid_s,
             steps_per_control,
@@ -328,31 +334,42 @@ impl Mpc {
 
     fn solve_all(&mut self) {
         self.counters.control_steps += 1;
-        let mut any_failed = false;
-        for c in 0..self.channels.len() {
-            let reference = self.horizon_reference(c, &self.reference_now[c]);
-            let ch = &mut self.channels[c];
-            let q = ch.qp.linear_cost(&ch.z, &reference, &ch.u_applied);
-            let b = ch.qp.bounds(&ch.z, &reference);
-            let solved = if self.fail_every_solve {
-                Err(super::solver::SolveFailure::NotSolved)
-            } else {
-                ch.solver.solve(&q, &b)
-            };
-            match solved {
-                Ok(block_values) => {
-                    ch.plan = ch.qp.expand(&block_values);
+        if self.params.preview && !self.preview.is_empty() {
+            self.counters.preview_control_steps += 1;
+        }
+        let references: Vec<DVector<f64>> = (0..self.channels.len())
+            .map(|c| self.horizon_reference(c, &self.reference_now[c]))
+            .collect();
+        let (q, b): (Vec<_>, Vec<_>) = self
+            .channels
+            .iter()
+            .zip(&references)
+            .map(|(ch, r)| {
+                (
+                    ch.qp.linear_cost(&ch.z, r, &ch.u_applied),
+                    ch.qp.bounds(&ch.z, r),
+                )
+            })
+            .unzip();
+        let solved = if self.fail_every_solve {
+            Err(super::solver::SolveFailure::NotSolved)
+        } else {
+            let qps: Vec<&CondensedQp> = self.channels.iter().map(|c| &c.qp).collect();
+            let z0: Vec<&DVector<f64>> = self.channels.iter().map(|c| &c.z).collect();
+            self.joint.solve(&qps, &q, &b, &z0, &references)
+        };
+        self.counters.solver_iterations += u64::from(self.joint.last_iterations());
+        match solved {
+            Ok(values) => {
+                for (ch, v) in self.channels.iter_mut().zip(values) {
+                    ch.plan = ch.qp.expand(&v);
                     ch.plan_age_s = 0.0;
                 }
-                Err(_) => {
-                    self.counters.failed_solves += 1;
-                    any_failed = true;
-                }
             }
-            self.counters.solver_iterations += u64::from(ch.solver.last_iterations);
-        }
-        if any_failed {
-            self.counters.fallback_control_steps += 1;
+            Err(_) => {
+                self.counters.failed_solves += 1;
+                self.counters.fallback_control_steps += 1;
+            }
         }
     }
 
@@ -363,7 +380,8 @@ impl Mpc {
                 pose[*index] = row.dot(&ch.z);
             }
         }
-        let pose = self.workspace.clamp(&Pose::from_array(pose));
+        let clamped = self.workspace.clamp(&Pose::from_array(pose)).to_array();
+        let pose = Pose::from_array(self.workspace.legs.scale_into(&clamped).0);
         let (s, l) = (&self.channels[0], &self.channels[1]);
         let (h, y) = (&self.channels[2], &self.channels[3]);
         CueOutput {
@@ -445,7 +463,25 @@ impl CueingAlgorithm for Mpc {
     }
 
     fn diagnostics(&self) -> Option<serde_json::Value> {
-        serde_json::to_value(self.counters).ok()
+        let mut v = serde_json::to_value(self.counters).ok()?;
+        let c = &self.counters;
+        let mode = match (self.params.preview, c.preview_control_steps) {
+            (false, _) => "causal".to_string(),
+            (true, 0) => "causal (preview asked for, but the source's future is not known)".into(),
+            (true, n) => format!(
+                "preview (the future was known at {n} of {} control steps)",
+                c.control_steps
+            ),
+        };
+        if let serde_json::Value::Object(map) = &mut v {
+            map.insert("mode".into(), mode.into());
+            let solves = c.control_steps.max(1);
+            map.insert(
+                "mean_active_set_changes".into(),
+                (c.solver_iterations as f64 / solves as f64).into(),
+            );
+        }
+        Some(v)
     }
 
     fn set_preview(&mut self, future: &[MotionSample], spacing_s: f64) {

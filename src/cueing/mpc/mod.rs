@@ -10,6 +10,7 @@
 //! writes the QP out.
 
 pub mod algorithm;
+pub mod joint;
 pub mod model;
 pub mod params;
 pub mod qp;

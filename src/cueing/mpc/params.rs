@@ -115,8 +115,11 @@ pub struct MpcParams {
     pub velocity_limit_mps: f64,
     /// Bound of the translational acceleration (m/s²).
     pub accel_limit_mps2: f64,
-    /// Share of each DOF's single-axis range in the workspace box.
+    /// Share of each DOF's single-axis range in the per-DOF bounds.
     pub workspace_share: WorkspaceShare,
+    /// Share of each leg's half stroke (about mid-stroke, less the margin) the plans may
+    /// use; below 1 so that the workspace limiter's soft knee is never reached.
+    pub leg_stroke_share: f64,
     /// Rate of the fallback's return to neutral after a failed solve, once the previous
     /// plan is used up (rad/s).
     pub washout_radps: f64,
@@ -134,7 +137,7 @@ impl Default for MpcParams {
             angular_rate_limit_radps: 34.4f64.to_radians(),
             horizon_s: 2.0,
             grid_s: 0.1,
-            control_blocks: 8.0,
+            control_blocks: 5.0,
             control_rate_hz: 100.0,
             preview: false,
             reference_decay_radps: 0.0,
@@ -144,7 +147,8 @@ impl Default for MpcParams {
             canal_yaw: CanalParams::YAW,
             q_force: 1.0,
             q_force_z: 1.0,
-            q_rate: 300.0,
+            // 1 deg/s weighs as 1 m/s², as in the comparison score: (180/π)².
+            q_rate: 3282.806350011744,
             w_position: 2.0,
             w_velocity: 0.5,
             w_tilt: 0.05,
@@ -158,6 +162,7 @@ impl Default for MpcParams {
             velocity_limit_mps: 0.3,
             accel_limit_mps2: 5.0,
             workspace_share: WorkspaceShare::default(),
+            leg_stroke_share: 0.75,
             washout_radps: 1.0,
             solver_max_iter: 50.0,
         }

@@ -25,6 +25,20 @@
 use super::model::{ChannelModel, DiscreteModel};
 use nalgebra::{DMatrix, DVector};
 
+/// One pose component a channel drives, at grid steps 1..N (row k−1 for step k), affine in
+/// the block values: `pose_k = u_k·V + z_k·z_0 + r_k·R`.
+#[derive(Debug, Clone)]
+pub struct PoseMap {
+    /// Pose index (0 x, 1 y, 2 z, 3 roll, 4 pitch, 5 yaw).
+    pub index: usize,
+    /// `∂pose/∂V` (N × n_b·n_u).
+    pub u: DMatrix<f64>,
+    /// `∂pose/∂z_0` (N × n_z).
+    pub z: DMatrix<f64>,
+    /// `∂pose/∂R` (N × N·n_r).
+    pub r: DMatrix<f64>,
+}
+
 /// The fixed matrices of one channel's condensed QP.
 #[derive(Debug, Clone)]
 pub struct CondensedQp {
@@ -34,6 +48,8 @@ pub struct CondensedQp {
     pub controls: usize,
     /// Reference inputs per step n_r.
     pub references: usize,
+    /// The grid steps at which the state bounds are imposed ([`constrained_steps`]).
+    pub checked_steps: Vec<usize>,
     /// Length of each control block, in grid steps (they sum to N).
     pub blocks: Vec<usize>,
     /// Hessian P of the block values (n_b·n_u square, symmetric positive definite).
@@ -52,6 +68,8 @@ pub struct CondensedQp {
     pub g_z: DMatrix<f64>,
     /// `−∂b/∂R`.
     pub g_r: DMatrix<f64>,
+    /// The pose components this channel drives over the horizon (for the leg rows).
+    pub pose_maps: Vec<PoseMap>,
 }
 
 impl CondensedQp {
@@ -150,13 +168,14 @@ impl CondensedQp {
         let s_u = &s_u * &m;
         // Inequalities.
         let n_bounds = model.state_bounds.len();
-        let rows = 2 * n * n_bounds + 2 * nb * nu;
+        let checked = constrained_steps(n);
+        let rows = 2 * checked.len() * n_bounds + 2 * nb * nu;
         let mut a_in = DMatrix::zeros(rows, nb * nu);
         let mut b0 = DVector::zeros(rows);
         let mut g_z = DMatrix::zeros(rows, nz);
         let mut g_r = DMatrix::zeros(rows, n * nr);
         let mut row = 0;
-        for k in 0..n {
+        for &k in &checked {
             for sb in &model.state_bounds {
                 let c = sb.row.transpose();
                 let cu = &c * s_u.rows(k * nz, nz);
@@ -178,7 +197,28 @@ impl CondensedQp {
                 row += 1;
             }
         }
+        let pose_maps = model
+            .pose_rows
+            .iter()
+            .map(|(index, row)| {
+                let c = row.transpose();
+                let mut map = PoseMap {
+                    index: *index,
+                    u: DMatrix::zeros(n, nb * nu),
+                    z: DMatrix::zeros(n, nz),
+                    r: DMatrix::zeros(n, n * nr),
+                };
+                for k in 0..n {
+                    map.u.set_row(k, &(&c * s_u.rows(k * nz, nz)));
+                    map.z.set_row(k, &(&c * s_z.rows(k * nz, nz)));
+                    map.r.set_row(k, &(&c * s_r.rows(k * nz, nz)));
+                }
+                map
+            })
+            .collect();
         CondensedQp {
+            checked_steps: checked,
+            pose_maps,
             steps: n,
             controls: nu,
             references: nr,
@@ -220,6 +260,29 @@ impl CondensedQp {
     pub fn bounds(&self, z0: &DVector<f64>, reference: &DVector<f64>) -> DVector<f64> {
         &self.b0 - &self.g_z * z0 - &self.g_r * reference
     }
+}
+
+/// The grid steps (0-based: index k is the state after k + 1 steps) at which the state
+/// bounds and the leg rows are imposed: every step of the first four, then every second to
+/// the twelfth, then every fourth, and always the last. The plan's first steps, the only
+/// ones applied before the next solve, are always checked; between the later checked
+/// steps the blocked controls keep the trajectory smooth, and the applied pose is checked
+/// again at the simulation step (see [`super::algorithm`]).
+pub fn constrained_steps(steps: usize) -> Vec<usize> {
+    let mut k = Vec::new();
+    let mut step = 1;
+    while step <= steps {
+        k.push(step - 1);
+        step += match step {
+            0..4 => 1,
+            4..12 => 2,
+            _ => 4,
+        };
+    }
+    if k.last() != Some(&(steps.saturating_sub(1))) && steps > 0 {
+        k.push(steps - 1);
+    }
+    k
 }
 
 /// Lengths of `blocks` control blocks over `steps` grid steps: block `i` ends at grid step

@@ -5,7 +5,8 @@
 //! signals are compared ([`signals`]): RMS and peak of the difference, correlation, false-cue
 //! time (platform above threshold with the opposite sign), missing-cue time (aircraft above
 //! threshold, platform below) and the lag that maximises the cross-correlation. Workspace use
-//! comes from the leg lengths. Pure: rows in, numbers out.
+//! comes from the leg lengths. The workspace limiter's own effect ([`LimiterMetrics`]) comes
+//! from the commanded and the limited pose of every row. Pure: rows in, numbers out.
 
 pub mod compare;
 pub mod figures;
@@ -17,7 +18,7 @@ pub mod signals;
 use crate::cueing::vestibular::{CanalParams, OtolithParams};
 use crate::frames::STANDARD_GRAVITY_MPS2;
 use crate::pipeline::Row;
-use crate::platform::Rig;
+use crate::platform::{FeltMotion, FeltMotionTracker, Rig};
 use serde::Serialize;
 
 /// Perception thresholds (reference sheet §4.3, Reid & Nahon design values, \[R\]).
@@ -81,6 +82,33 @@ pub struct WorkspaceMetrics {
     pub return_to_neutral_s: Option<f64>,
 }
 
+/// Felt jerk, and what the workspace limiter's changes to the commanded pose do to the felt
+/// motion.
+///
+/// The limiter's contribution is `Δf = f(pose) − f(command)` and `Δω = ω(pose) − ω(command)`:
+/// the felt specific force and angular rate ([`FeltMotionTracker`], second and first
+/// differences at the row rate) of the pose let through minus those of the pose the cueing
+/// commanded, each axis. It is exactly zero while the limiter does not act.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LimiterMetrics {
+    /// Largest `|Δf_i|/Δt` over one row step of the platform's felt specific force (as
+    /// logged), any axis (m/s³).
+    pub peak_felt_jerk_mps3: f64,
+    /// The same of the aircraft's specific force, for reference (m/s³).
+    pub aircraft_peak_jerk_mps3: f64,
+    /// Largest `|Δ(Δf_i)|/Δt` over one row step of the limiter's contribution to the felt
+    /// specific force, any axis (m/s³): the limiter's own felt jerk.
+    pub limiter_peak_felt_jerk_mps3: f64,
+    /// Largest `|Δf_i|` of the limiter's contribution, any axis (m/s²).
+    pub limiter_peak_felt_force_mps2: f64,
+    /// False-cue time caused by the limiter (s): the time during which, on any axis, the
+    /// limiter's contribution *as perceived* (`Δf` through the otolith model, `Δω` through the
+    /// canal model, the same models and [`Thresholds`] as the cue metrics) exceeds the
+    /// perception threshold — a change of the felt motion the pilot can notice that the
+    /// cueing did not ask for.
+    pub limiter_false_cue_s: f64,
+}
+
 /// Everything measured for one algorithm.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Metrics {
@@ -90,6 +118,8 @@ pub struct Metrics {
     pub rate: [AxisMetrics; 3],
     /// How the rig was used.
     pub workspace: WorkspaceMetrics,
+    /// Felt jerk and the workspace limiter's own effect on the felt motion.
+    pub limiter: LimiterMetrics,
 }
 
 impl Metrics {
@@ -160,6 +190,78 @@ pub fn evaluate(rows: &[Row], rig: &Rig, thresholds: &Thresholds) -> Metrics {
         specific_force: force,
         rate,
         workspace: workspace(rows, rig, dt),
+        limiter: limiter(rows, rig, thresholds, dt),
+    }
+}
+
+/// Felt motion of a pose sequence at the row rate, starting at rest in the first pose.
+fn felt_at_row_rate(
+    rig: &Rig,
+    poses: impl Iterator<Item = crate::frames::Pose>,
+    dt: f64,
+) -> Vec<FeltMotion> {
+    let mut out = Vec::new();
+    let mut tracker: Option<FeltMotionTracker> = None;
+    for p in poses {
+        match tracker.as_mut() {
+            None => {
+                let t = FeltMotionTracker::new(rig, &p, dt);
+                out.push(t.at_rest());
+                tracker = Some(t);
+            }
+            Some(t) => out.push(t.step(rig, &p)),
+        }
+    }
+    out
+}
+
+/// Largest `|x[k] − x[k−1]|/dt` of a signal.
+fn peak_rate(x: &[f64], dt: f64) -> f64 {
+    x.windows(2)
+        .map(|w| ((w[1] - w[0]) / dt).abs())
+        .fold(0.0, f64::max)
+}
+
+fn limiter(rows: &[Row], rig: &Rig, thresholds: &Thresholds, dt: f64) -> LimiterMetrics {
+    let felt_pose = felt_at_row_rate(rig, rows.iter().map(|r| r.pose), dt);
+    let felt_command = felt_at_row_rate(rig, rows.iter().map(|r| r.command), dt);
+    let oto = OtolithParams::default();
+    let canals = [CanalParams::ROLL, CanalParams::PITCH, CanalParams::YAW];
+    let mut noticed = vec![false; rows.len()];
+    let (mut peak, mut aircraft, mut own, mut own_force) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (i, canal) in canals.iter().enumerate() {
+        let felt: Vec<f64> = rows.iter().map(|r| r.felt.specific_force_mps2[i]).collect();
+        let air: Vec<f64> = rows
+            .iter()
+            .map(|r| r.motion.specific_force_mps2[i])
+            .collect();
+        let df: Vec<f64> = felt_pose
+            .iter()
+            .zip(&felt_command)
+            .map(|(p, c)| p.specific_force_mps2[i] - c.specific_force_mps2[i])
+            .collect();
+        let dw: Vec<f64> = felt_pose
+            .iter()
+            .zip(&felt_command)
+            .map(|(p, c)| p.rates_radps[i] - c.rates_radps[i])
+            .collect();
+        peak = peak.max(peak_rate(&felt, dt));
+        aircraft = aircraft.max(peak_rate(&air, dt));
+        own = own.max(peak_rate(&df, dt));
+        own_force = own_force.max(df.iter().fold(0.0, |m, v| m.max(v.abs())));
+        let perceived_f = perception::perceived_force(&df, dt, &oto);
+        let perceived_w = perception::perceived_rate(&dw, dt, canal);
+        for (k, n) in noticed.iter_mut().enumerate() {
+            *n |= perceived_f[k].abs() > thresholds.force_mps2[i]
+                || perceived_w[k].abs() > thresholds.rate_radps[i];
+        }
+    }
+    LimiterMetrics {
+        peak_felt_jerk_mps3: peak,
+        aircraft_peak_jerk_mps3: aircraft,
+        limiter_peak_felt_jerk_mps3: own,
+        limiter_peak_felt_force_mps2: own_force,
+        limiter_false_cue_s: noticed.iter().filter(|n| **n).count() as f64 * dt,
     }
 }
 

@@ -52,6 +52,11 @@ pub fn metrics_csv(entries: &[Entry]) -> String {
         "peak_leg_speed_mps",
         "peak_leg_accel_mps2",
         "return_to_neutral_s",
+        "peak_felt_jerk_mps3",
+        "aircraft_peak_jerk_mps3",
+        "limiter_peak_felt_jerk_mps3",
+        "limiter_peak_felt_force_mps2",
+        "limiter_false_cue_s",
     ] {
         header.push(h.into());
     }
@@ -87,6 +92,16 @@ pub fn metrics_csv(entries: &[Entry]) -> String {
                 .map(|v| format!("{v}"))
                 .unwrap_or_default(),
         );
+        let l = &m.limiter;
+        for v in [
+            l.peak_felt_jerk_mps3,
+            l.aircraft_peak_jerk_mps3,
+            l.limiter_peak_felt_jerk_mps3,
+            l.limiter_peak_felt_force_mps2,
+            l.limiter_false_cue_s,
+        ] {
+            row.push(format!("{v}"));
+        }
         out += &(row.join(",") + "\n");
     }
     out
@@ -162,9 +177,12 @@ pub fn report_md(
     let _ = writeln!(s, "## Ranking\n");
     let _ = writeln!(
         s,
-        "| rank | algorithm | score | RMS f_x / f_y / f_z (m/s²) | RMS p / q / r (deg/s) | false cues (s) | missing cues (s) | max lag (s) | peak stroke (%) | min margin (mm) | limited (s) | return to neutral (s) |"
+        "| rank | algorithm | score | RMS f_x / f_y / f_z (m/s²) | RMS p / q / r (deg/s) | false cues (s) | missing cues (s) | max lag (s) | peak stroke (%) | min margin (mm) | limited (s) | limiter false cues (s) | peak felt jerk (m/s³) | return to neutral (s) |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for (k, e) in ranked.iter().enumerate() {
         let m = &e.metrics;
         let f = &m.specific_force;
@@ -180,7 +198,7 @@ pub fn report_md(
         let peak = w.peak_stroke_use_pct.iter().cloned().fold(0.0, f64::max);
         let _ = writeln!(
             s,
-            "| {} | {} | {:.4} | {:.4} / {:.4} / {:.4} | {:.3} / {:.3} / {:.3} | {:.2} | {:.2} | {:.2} | {:.1} | {:.1} | {:.2} | {} |",
+            "| {} | {} | {:.4} | {:.4} / {:.4} / {:.4} | {:.3} / {:.3} / {:.3} | {:.2} | {:.2} | {:.2} | {:.1} | {:.1} | {:.2} | {:.2} | {:.1} | {} |",
             k + 1,
             e.label,
             m.perceived_error_score(),
@@ -196,6 +214,8 @@ pub fn report_md(
             peak,
             w.min_margin_m * 1e3,
             w.limited_s,
+            m.limiter.limiter_false_cue_s,
+            m.limiter.peak_felt_jerk_mps3,
             w.return_to_neutral_s
                 .map(|v| format!("{v:.2}"))
                 .unwrap_or_else(|| "not within the run".into())
@@ -261,6 +281,16 @@ pub fn report_md(
         (
             "least limiter action",
             Box::new(|m: &Metrics| m.workspace.limited_s),
+            false,
+        ),
+        (
+            "fewest false cues caused by the limiter (s)",
+            Box::new(|m: &Metrics| m.limiter.limiter_false_cue_s),
+            false,
+        ),
+        (
+            "smallest peak felt jerk",
+            Box::new(|m: &Metrics| m.limiter.peak_felt_jerk_mps3),
             false,
         ),
     ];

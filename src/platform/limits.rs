@@ -11,7 +11,8 @@
 //! force felt at the head ([`super::felt`]). It runs three stages each step, the command `c`
 //! (pose relative to neutral, m and rad) in, the pose `q` let through out:
 //!
-//! 1. **Soft saturation toward neutral along the command's own direction** (pure, smooth).
+//! 1. **Soft saturation toward neutral along the command's own direction** (smooth; its only
+//!    state is a filtered rate of the gauge, below).
 //!    A smooth workspace usage `U(q) = (1/β)·ln Σⱼ exp(β·gⱼ(q))` (dimensionless, `β` =
 //!    [`SHARPNESS`]) over the normalised constraints, each `gⱼ ≤ 1` exactly when it holds:
 //!    leg length `±(Lᵢ − L_mid)/h` with `L_mid` mid-stroke and `h` half the stroke less the
@@ -21,24 +22,35 @@
 //!    maximum it has no kinks where the binding constraint changes. The command's gauge is
 //!    `ρ(c) = 1/s*` with `s*` the first scale where `U(s*·c) = 1` (by bisection): `ρ < 1`
 //!    inside the smooth workspace, `ρ = 1` on its boundary. The target is
-//!    `r = c·σ(ρ)/ρ` with the knee `ρ₀` = [`KNEE`] and
-//!    `σ(ρ) = ρ` for `ρ ≤ ρ₀`, `σ(ρ) = ρ₀ + (1 − ρ₀)·tanh((ρ − ρ₀)/(1 − ρ₀))` beyond:
+//!    `r = c·σ_w(ρ)/ρ` with the band `w` and the knee `1 − w`:
+//!    `σ_w(ρ) = ρ` for `ρ ≤ 1 − w`, `σ_w(ρ) = (1 − w) + w·tanh((ρ − 1 + w)/w)` beyond:
 //!    the identity inside the knee, `C²` at the knee (`tanh″(0) = 0`, so the felt force is
-//!    continuous there), and `σ < 1` always, so `U(r) < 1` for any command however far out.
-//!    `σ′ ≤ 1`, so the target never moves faster than the command.
+//!    continuous there), and `σ ≤ 1` (1 only where `tanh` rounds to 1), so `U(r) ≤ 1` and
+//!    every check passes for any command however far out. `σ′ ≤ 1`: the target never moves
+//!    faster than the command. The band widens with how fast the gauge grows, so a command
+//!    racing outward is braked over more of the stroke:
+//!    `w = w_min + (w_max − w_min)·tanh(u²/(2 a_ρ (w_max − w_min)))` with `u` the gauge's
+//!    rate `dρ/dt` (1/s) through two cascaded first-order low-passes of [`RATE_TIME_S`] each,
+//!    negative values counted as 0 ([`BAND_MIN`] 0.15, so the knee [`KNEE`] is 0.85 for a
+//!    slow command; [`BAND_MAX`] 0.6; [`BAND_BRAKE`] `a_ρ` = 20 /s²).
 //! 2. **Bounded velocity and acceleration per DOF** (state: the last pose and its velocity
-//!    `v = (qₖ − qₖ₋₁)/Δt`). When landing on the target this step needs at most
-//!    [`MotionBounds`] (`|(r − q)/Δt| ≤ V`, `|((r − q)/Δt − v)/Δt| ≤ A`) the pose is the
-//!    target exactly. Otherwise (a command that jumps, a non-finite one that is held) each
-//!    DOF follows the braking curve `v_des = ṙ + sign(e)·√(A·|e|)` (`e = r − q`, `ṙ` the
-//!    target's velocity; the parabola of braking at `A/2`, leaving `A/2` to follow the
-//!    target), `v_des` clamped to `±V`, with the acceleration `(v_des − v)/Δt` clamped to
-//!    `±A`: it reaches the target without overshoot and lands on it exactly.
+//!    `v = (qₖ − qₖ₋₁)/Δt`). When landing on the target this step needs at most the
+//!    [`MotionBounds`] (`|(r − q)/Δt| ≤ V`, `|((r − q)/Δt − v)/Δt| ≤ A`, `A` =
+//!    [`ACCEL_BOUND`] 30 m/s² or rad/s², `V` the leg speed limit, over the top-joint radius
+//!    for rotations) the pose is the target exactly. Otherwise (a command that jumps, a
+//!    non-finite one that is held, a gap left by the leg-speed limit) each DOF closes the
+//!    gap `e = r − q` with `v_des = ṙ + sign(e)·min(√(A_c·|e|), |e|/τ_p)` (`ṙ` the target's
+//!    velocity, `A_c` = [`CATCH_UP_ACCEL`] 3 m/s², the braking parabola far out and a linear
+//!    law of `τ_p` = 20 ms near the target, so it does not chatter), `v_des` clamped to
+//!    `±V`, the acceleration `(v_des − v)/max(Δt, τ_v)` (`τ_v` = 5 ms) clamped to `±A`.
+//!    Then the leg speed: a step that moves any leg faster than `leg_max_speed_mps` is
+//!    shortened along its own direction by the ratio of the limit to the fastest leg's speed.
 //! 3. **Hard guarantee**: the pose let through must pass [`check`] and the leg speed limit.
-//!    Should stages 1–2 ever propose one that does not (the workspace is not convex), the
-//!    old law acts as a last resort: scale toward neutral by bisection, then shorten the step
-//!    from the last pose by bisection until no leg moves faster than `leg_max_speed_mps`.
-//!    Those steps are counted apart ([`WorkspaceLimiter::hard_steps`]).
+//!    Should stages 1–2 ever propose one that does not (the tracked path from the last pose
+//!    to the target can leave a non-convex workspace), the old law acts as a last resort:
+//!    scale toward neutral by bisection, then shorten the step from the last pose by
+//!    bisection until no leg moves faster than `leg_max_speed_mps`. Those steps are counted
+//!    apart ([`WorkspaceLimiter::hard_steps`]).
 //!
 //! A non-finite command holds the last target (stage 2 brings the pose to rest there). A step
 //! is `limited` when the pose let through differs from the command.
@@ -156,8 +168,31 @@ fn bisect(
     best
 }
 
-/// Knee `ρ₀` of the soft saturation: commands whose gauge is at most this pass unchanged.
-pub const KNEE: f64 = 0.85;
+/// Knee `ρ₀` of the soft saturation while the command's gauge is not growing fast: commands
+/// whose gauge is at most this pass unchanged. The band `w = 1 − ρ₀` beyond it widens with
+/// the gauge's growth rate (see [`band`]).
+pub const KNEE: f64 = 1.0 - BAND_MIN;
+
+/// Narrowest band of the soft saturation (gauge units).
+pub const BAND_MIN: f64 = 0.15;
+
+/// Widest band of the soft saturation (gauge units): the knee never moves below `1 − w_max`.
+pub const BAND_MAX: f64 = 0.6;
+
+/// Gauge deceleration the band is sized for (1/s²): `w = w_min + u²/(2 a_ρ)` for a gauge
+/// growing at `u` (1/s), saturated smoothly at `w_max`.
+pub const BAND_BRAKE: f64 = 20.0;
+
+/// Time constant of each of the two cascaded low-pass filters on the gauge's growth rate (s).
+pub const RATE_TIME_S: f64 = 0.05;
+
+/// Band width `w(u) = w_min + (w_max − w_min)·tanh(u²/(2 a_ρ (w_max − w_min)))` for a
+/// filtered gauge growth rate `u` (1/s): about `w_min + u²/(2 a_ρ)`, the distance in which
+/// the gauge stops from `u` at `a_ρ`, and never wider than `w_max`.
+pub fn band(rate_per_s: f64) -> f64 {
+    let span = BAND_MAX - BAND_MIN;
+    BAND_MIN + span * (rate_per_s * rate_per_s / (2.0 * BAND_BRAKE * span)).tanh()
+}
 
 /// Sharpness `β` of the log-sum-exp workspace usage (1/unit of normalised constraint). At
 /// neutral the usage exceeds the largest constraint by at most `ln 24 / β` ≈ 0.08.
@@ -208,9 +243,9 @@ pub fn usage(rig: &Rig, pose: &Pose) -> f64 {
 /// `ρ_min`, which only matters when the look-ahead gauge is far larger.
 const GAUGE_MIN: f64 = 0.25;
 
-/// Whether `c` is inside the knee (`U(c/ρ₀) < 1`, so `ρ(c) < ρ₀` when `U` grows along rays).
-fn inside_knee(rig: &Rig, c: &Pose) -> bool {
-    usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, 1.0 / KNEE)) < 1.0
+/// Whether `c` is inside `knee` (`U(c/knee) < 1`, so `ρ(c) < knee` when `U` grows along rays).
+fn inside_knee(rig: &Rig, c: &Pose, knee: f64) -> bool {
+    usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, 1.0 / knee)) < 1.0
 }
 
 /// The gauge `ρ(c) = 1/s*`, `U(s*·c) = 1`, by bisection on `[0, 1/ρ_min]`: at least
@@ -235,64 +270,43 @@ pub fn gauge(rig: &Rig, c: &Pose) -> f64 {
     if lo > 0.0 { 1.0 / lo } else { f64::INFINITY }
 }
 
-/// The soft saturation `σ(ρ)`: identity to the knee, `ρ₀ + (1 − ρ₀)·tanh((ρ − ρ₀)/(1 − ρ₀))`
-/// beyond; `C²`, increasing, below 1.
-pub fn saturation(rho: f64) -> f64 {
-    if rho <= KNEE {
+/// The soft saturation `σ(ρ)` for the band `w`: identity to the knee `1 − w`,
+/// `(1 − w) + w·tanh((ρ − 1 + w)/w)` beyond; `C²`, increasing, at most 1.
+pub fn saturation(rho: f64, width: f64) -> f64 {
+    let knee = 1.0 - width;
+    if rho <= knee {
         rho
     } else {
-        let w = 1.0 - KNEE;
-        KNEE + w * ((rho - KNEE) / w).tanh()
+        knee + width * ((rho - knee) / width).tanh()
     }
 }
 
-/// A `C²` ramp: 0 for `x ≤ 0`, `x³/ε² − x⁴/(2ε³)` on `[0, ε]`, `x − ε/2` beyond; it lies
-/// between 0 and `max(x, 0)`.
-fn ramp(x: f64, eps: f64) -> f64 {
-    if x <= 0.0 {
-        0.0
-    } else if x < eps {
-        x.powi(3) / (eps * eps) - x.powi(4) / (2.0 * eps.powi(3))
-    } else {
-        x - 0.5 * eps
-    }
-}
-
-/// Width `ε` of the smooth maximum of the present and look-ahead gauges.
-const BLEND: f64 = 0.05;
-
-/// Look-ahead `T` of stage 1 (s): the gauge is also taken of the command extrapolated `T`
-/// ahead at its present velocity (one-step difference), to brake a command racing toward
-/// the boundary over about `T`. Off (0): measured on `keyboard-dive-turn`, a 0.3 s look-ahead
-/// on the raw command velocity amplified the command's own acceleration steps into larger
-/// felt-force steps than it removed (a filtered velocity estimate would be needed).
-pub const LOOK_AHEAD_S: f64 = 0.0;
-
-/// Soft-saturation scale `κ = σ(ρ_eff)/ρ_eff ∈ [0, 1]` (stage 1 of the law) for the command
-/// `c` and its look-ahead `c_ahead`: `ρ_eff = ρ(c) + ramp(ρ(c_ahead) − ρ(c))`, a smooth
-/// maximum that is never below `ρ(c)` (so `κ·c` stays inside) and never above the larger
-/// gauge (so it is 1 while both are inside the knee).
-fn soft_scale(rig: &Rig, c: &Pose, c_ahead: &Pose) -> f64 {
-    if inside_knee(rig, c) && inside_knee(rig, c_ahead) {
+/// Soft-saturation scale `κ = σ(ρ)/ρ ∈ [0, 1]` (stage 1 of the law) of a command of gauge
+/// `rho` for the band `width`.
+fn soft_scale(rho: f64, width: f64) -> f64 {
+    if rho <= 1.0 - width {
         return 1.0;
     }
-    let rho_c = gauge(rig, c);
-    let rho_a = gauge(rig, c_ahead);
-    let rho = if rho_a.is_finite() {
-        rho_c + ramp(rho_a - rho_c, BLEND)
-    } else {
-        f64::INFINITY
-    };
     if !rho.is_finite() {
         return 0.0;
     }
-    (saturation(rho) / rho).min(1.0)
+    (saturation(rho, width) / rho).min(1.0)
 }
 
-/// Stage 1 alone, without look-ahead: the command scaled toward neutral by `σ(ρ)/ρ` (the
+/// The gauge of `c` as stage 1 needs it: at least the lowest knee `1 − w_max`.
+fn stage_gauge(rig: &Rig, c: &Pose) -> f64 {
+    let low = 1.0 - BAND_MAX;
+    if inside_knee(rig, c, low) {
+        low
+    } else {
+        gauge(rig, c).max(low)
+    }
+}
+
+/// Stage 1 alone, with the narrowest band: the command scaled toward neutral by `σ(ρ)/ρ` (the
 /// command itself inside the knee, neutral for a rig without a smooth workspace).
 pub fn soft_saturate(rig: &Rig, c: &Pose) -> Pose {
-    let k = soft_scale(rig, c, c);
+    let k = soft_scale(stage_gauge(rig, c), BAND_MIN);
     if k >= 1.0 {
         *c
     } else {
@@ -322,6 +336,11 @@ pub const ACCEL_BOUND: f64 = 30.0;
 /// a held non-finite command or a leg-speed limit): gentle, so catching up is no jolt.
 pub const CATCH_UP_ACCEL: f64 = 3.0;
 
+/// Per-DOF speed bound of stage 2 as a multiple of the leg-speed bound: the legs' own limit
+/// is kept by scaling the step (stage 2, leg speed); the per-DOF bound only catches jumps, so
+/// it is set above what a pose within the leg limit can need along one DOF.
+pub const SPEED_FACTOR: f64 = 1.0;
+
 /// Time constant of stage 2's velocity loop (s): the acceleration is `(v_des − v)/τ_v`.
 const VELOCITY_TIME_S: f64 = 0.005;
 
@@ -341,7 +360,7 @@ impl MotionBounds {
             .map(|p| p.norm())
             .fold(0.1f64, f64::max);
         let (v, w) = match rig.leg_max_speed_mps {
-            Some(v) if v.is_finite() && v > 0.0 => (v, v / radius),
+            Some(v) if v.is_finite() && v > 0.0 => (SPEED_FACTOR * v, SPEED_FACTOR * v / radius),
             _ => (1.0, 2.0),
         };
         MotionBounds {
@@ -360,7 +379,8 @@ pub struct WorkspaceLimiter {
     last_lengths: [f64; 6],
     velocity: [f64; 6],
     last_target: Pose,
-    last_command: Pose,
+    last_gauge: f64,
+    gauge_rate: [f64; 2],
     bounds: MotionBounds,
     dt_s: f64,
     /// Steps on which the limiter acted (the pose let through differed from the command).
@@ -384,7 +404,8 @@ impl WorkspaceLimiter {
             last_lengths: lengths,
             velocity: [0.0; 6],
             last_target: start,
-            last_command: start,
+            last_gauge: stage_gauge(rig, &start),
+            gauge_rate: [0.0; 2],
             bounds: MotionBounds::for_rig(rig),
             dt_s,
             limited_steps: 0,
@@ -421,24 +442,30 @@ impl WorkspaceLimiter {
         self.last_lengths = out.lengths_m;
         self.velocity = [0.0; 6];
         self.last_target = out.pose;
-        self.last_command = if pose.is_finite() { *pose } else { out.pose };
+        self.last_gauge = stage_gauge(rig, &out.pose);
+        self.gauge_rate = [0.0; 2];
         self.limited_steps = u64::from(out.limited);
         self.hard_steps = 0;
         out
     }
 
     /// Stage 1: the soft-saturated target for a finite command (the last target for a
-    /// non-finite one).
-    fn soft_target(&self, rig: &Rig, command: &Pose) -> Pose {
+    /// non-finite one); updates the filtered gauge growth rate that sizes the band.
+    fn soft_target(&mut self, rig: &Rig, command: &Pose) -> Pose {
         if !command.is_finite() {
             return self.last_target;
         }
-        let (c, c_prev) = (command.to_array(), self.last_command.to_array());
-        let ahead = Pose::from_array(std::array::from_fn(|i| {
-            c[i] + LOOK_AHEAD_S * (c[i] - c_prev[i]) / self.dt_s
-        }));
-        let ahead = if ahead.is_finite() { ahead } else { *command };
-        let k = soft_scale(rig, command, &ahead);
+        let rho = stage_gauge(rig, command);
+        let growth = if rho.is_finite() && self.last_gauge.is_finite() {
+            (rho - self.last_gauge) / self.dt_s
+        } else {
+            0.0
+        };
+        let alpha = self.dt_s / (RATE_TIME_S + self.dt_s);
+        self.gauge_rate[0] += alpha * (growth - self.gauge_rate[0]);
+        self.gauge_rate[1] += alpha * (self.gauge_rate[0] - self.gauge_rate[1]);
+        self.last_gauge = rho;
+        let k = soft_scale(rho, band(self.gauge_rate[1].max(0.0)));
         if k >= 1.0 {
             *command
         } else {
@@ -521,13 +548,64 @@ impl WorkspaceLimiter {
         self.last = pose;
         self.last_lengths = lengths;
         self.last_target = target;
-        if command.is_finite() {
-            self.last_command = *command;
-        }
         Limited {
             pose,
             lengths_m: lengths,
             limited,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn saturation_is_identity_to_the_knee_c2_there_and_below_one() {
+        for w in [BAND_MIN, 0.3, BAND_MAX] {
+            let knee = 1.0 - w;
+            assert_eq!(saturation(0.5 * knee, w), 0.5 * knee);
+            let h = 1e-4;
+            let d1 = (saturation(knee + h, w) - saturation(knee, w)) / h;
+            let d2 = (saturation(knee + h, w) - 2.0 * saturation(knee, w)
+                + saturation(knee - h, w))
+                / (h * h);
+            assert!((d1 - 1.0).abs() < 1e-3, "{d1}");
+            assert!(d2.abs() < 1e-2, "{d2}");
+            assert!(saturation(1e6, w) <= 1.0 && saturation(1.0, w) < 1.0);
+        }
+        assert!(band(0.0) == BAND_MIN && band(1e3) <= BAND_MAX);
+    }
+
+    #[test]
+    fn commands_inside_the_knee_pass_unchanged_and_far_ones_stay_inside() {
+        let rig = Rig::load("default").unwrap();
+        let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, 0.001);
+        for k in 0..2000 {
+            let s = k as f64 * 1e-3;
+            let c = Pose {
+                x_m: 0.02 * s.sin(),
+                pitch_rad: 0.03 * s.sin(),
+                ..Pose::NEUTRAL
+            };
+            let out = limiter.apply(&rig, &c);
+            assert_eq!(out.pose, c);
+            assert!(!out.limited);
+        }
+        assert_eq!(limiter.limited_steps, 0);
+        for c in [
+            Pose {
+                z_m: -5.0,
+                ..Pose::NEUTRAL
+            },
+            Pose {
+                roll_rad: 3.0,
+                yaw_rad: -2.0,
+                ..Pose::NEUTRAL
+            },
+        ] {
+            let s = soft_saturate(&rig, &c);
+            assert!(usage(&rig, &s) < 1.0 && check(&rig, &s).is_ok(), "{s:?}");
         }
     }
 }

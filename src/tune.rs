@@ -393,6 +393,9 @@ pub fn preset_toml(spec: &AlgorithmSpec, label: &str) -> Result<String> {
         optimal: Option<&'a OptimalParams>,
         #[serde(skip_serializing_if = "Option::is_none")]
         mpc: Option<&'a MpcParams>,
+        /// The dead-zone block after `optimal` or `mpc` (`optimal+deadzone`, …).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        deadzone: Option<&'a crate::cueing::deadzone::DeadZoneParams>,
     }
     let mut preset = Preset {
         algorithm: spec.algorithm.name(),
@@ -400,6 +403,7 @@ pub fn preset_toml(spec: &AlgorithmSpec, label: &str) -> Result<String> {
         classical: None,
         optimal: None,
         mpc: None,
+        deadzone: spec.deadzone.as_ref(),
     };
     match &spec.params {
         AlgorithmParams::Classical(p) => preset.classical = Some(p),

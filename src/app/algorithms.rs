@@ -80,15 +80,12 @@ impl AlgorithmsPanel {
     }
 }
 
-/// The algorithms the window offers: those `all` runs, then the ones among them followed by
-/// the dead-zone block (`deadzone` is already `classical+deadzone`).
+/// The algorithms the window offers: every built-in one (`mpc` runs causal here: a pilot's
+/// future is not known), without `classical+deadzone`, which is `deadzone`.
 fn offered() -> impl Iterator<Item = Algorithm> {
-    Algorithm::ALL.into_iter().chain(
-        Algorithm::WITH_DEAD_ZONE
-            .into_iter()
-            .filter(|a| *a != Algorithm::ClassicalDeadZone)
-            .filter(|a| Algorithm::ALL.contains(&a.without_dead_zone())),
-    )
+    Algorithm::NAMED
+        .into_iter()
+        .filter(|a| *a != Algorithm::ClassicalDeadZone)
 }
 
 /// The lane's algorithm selector, labelled with the lane's label (hover: what was chosen);

@@ -117,8 +117,9 @@ pub struct MpcParams {
     pub accel_limit_mps2: f64,
     /// Share of each DOF's single-axis range in the per-DOF bounds.
     pub workspace_share: WorkspaceShare,
-    /// Share of each leg's half stroke (about mid-stroke, less the margin) the plans may
-    /// use; below 1 so that the workspace limiter's soft knee is never reached.
+    /// Share of each leg's half stroke (about mid-stroke, less the margin), and of each
+    /// joint's angle range, that the plans may use; below 1 so that the workspace limiter's
+    /// soft knee is never reached.
     pub leg_stroke_share: f64,
     /// Rate of the fallback's return to neutral after a failed solve, once the previous
     /// plan is used up (rad/s).

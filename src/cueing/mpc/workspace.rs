@@ -148,7 +148,8 @@ pub struct LegPolytope {
 impl LegPolytope {
     /// The polytope for `rig` inside the per-DOF bounds `half_width` (x, y, z, roll, pitch,
     /// yaw), the legs kept within `stroke_share` of their half stroke about mid-stroke
-    /// (less the margin; 1 = the whole stroke).
+    /// (less the margin; 1 = the whole stroke) and the joints within the same share of
+    /// their angle measures.
     pub fn new(rig: &Rig, half_width: &[f64; 6], stroke_share: f64) -> LegPolytope {
         use rand::{Rng, SeedableRng};
         let neutral_m = inverse(rig, &Pose::NEUTRAL);
@@ -191,11 +192,19 @@ impl LegPolytope {
             (0..4000)
                 .map(|_| std::array::from_fn(|j| half_width[j] * rng.random_range(-1.0..=1.0))),
         );
+        // The joints are held to the same share of their range: base `1 − cos α` and top
+        // `sin γ` (the deviation's measures in the rig check) scaled by the share.
+        let mut strict = rig.clone();
+        let cos_base = 1.0 - share * (1.0 - rig.base_joint_max_angle_rad.cos());
+        strict.base_joint_max_angle_rad = cos_base.clamp(-1.0, 1.0).acos();
+        strict.top_joint_max_angle_rad = (share.sqrt() * rig.top_joint_max_angle_rad.sin())
+            .clamp(0.0, 1.0)
+            .asin();
         let ok = |p: &LegPolytope| {
             samples
                 .iter()
                 .filter(|q| p.contains(q))
-                .all(|q| check(rig, &Pose::from_array(*q)).is_ok())
+                .all(|q| check(&strict, &Pose::from_array(*q)).is_ok())
         };
         let (mut s_lo, mut s_hi) = (0.0, 1.0);
         if ok(&at(1.0)) {

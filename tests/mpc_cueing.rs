@@ -272,3 +272,25 @@ fn preview_sees_a_step_coming_and_moves_before_it() {
         "preview does not anticipate"
     );
 }
+
+/// The keyboard manoeuvre (Down + Right held 2.5 s at 50 m/s, `keyboard-dive-turn`): the
+/// plans stay inside the workspace with room to spare, so neither the limiter nor the
+/// MPC's own pose guard ever acts, no solve fails, and the felt jerk stays below the
+/// aircraft's own.
+#[test]
+fn the_keyboard_manoeuvre_is_flown_without_limiting_or_fallback() {
+    let rig = Rig::load("default").unwrap();
+    let result = run("scenarios/keyboard-dive-turn.toml", "mpc", 100.0);
+    let lane = &result.lanes[0];
+    assert_eq!(lane.limited_steps, 0);
+    let d = lane.diagnostics.as_ref().unwrap();
+    assert_eq!(d["failed_solves"], 0, "{d}");
+    assert_eq!(d["pose_guard_steps"], 0, "{d}");
+    let m = washout::evaluate::evaluate(&lane.rows, &rig, &Default::default());
+    eprintln!(
+        "peak felt jerk {:.1} m/s³, aircraft's {:.1} m/s³",
+        m.limiter.peak_felt_jerk_mps3, m.limiter.aircraft_peak_jerk_mps3
+    );
+    assert!(m.limiter.peak_felt_jerk_mps3 < m.limiter.aircraft_peak_jerk_mps3);
+    assert_eq!(m.limiter.limiter_false_cue_s, 0.0);
+}

@@ -577,6 +577,14 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
         })
         .slider(0.5, 4.0),
         P::new("grid_s", "grid step", "s", (0.005, 1.0), |p| &mut p.grid_s).slider(0.02, 0.3),
+        P::new(
+            "control_smoothing_s",
+            "control smoothing",
+            "s",
+            (0.0, 1.0),
+            |p| &mut p.control_smoothing_s,
+        )
+        .slider(0.0, 0.2),
         P::new("control_blocks", "control blocks", "", (1.0, 200.0), |p| {
             &mut p.control_blocks
         }),

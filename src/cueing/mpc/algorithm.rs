@@ -25,6 +25,11 @@ use crate::frames::{Pose, STANDARD_GRAVITY_MPS2};
 use crate::platform::Rig;
 use nalgebra::DVector;
 
+/// Share of the workspace (per-DOF bounds and leg rows) the plans are held to, inside the
+/// one the output guard enforces: the applied trajectory (lagged controls, poses between
+/// the checked grid steps) runs a little off the plan, and it should not meet the guard.
+pub const PLAN_MARGIN: f64 = 0.95;
+
 /// Counters of the solver, for `run.json`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct MpcCounters {
@@ -38,6 +43,9 @@ pub struct MpcCounters {
     pub solver_iterations: u64,
     /// Control steps solved with the future input handed over (preview mode).
     pub preview_control_steps: u64,
+    /// Simulation steps whose pose had to be clamped or scaled into the workspace (the
+    /// model's pose between the checked grid steps, or after a fallback).
+    pub pose_guard_steps: u64,
 }
 
 struct Channel {
@@ -164,8 +172,8 @@ impl Mpc {
             (
                 ChannelKind::Surge,
                 ChannelSpec {
-                    position_max_m: b[0],
-                    angle_max_rad: b[4],
+                    position_max_m: PLAN_MARGIN * b[0],
+                    angle_max_rad: PLAN_MARGIN * b[4],
                     ..base
                 },
                 p.canal_pitch,
@@ -173,8 +181,8 @@ impl Mpc {
             (
                 ChannelKind::Sway,
                 ChannelSpec {
-                    position_max_m: b[1],
-                    angle_max_rad: b[3],
+                    position_max_m: PLAN_MARGIN * b[1],
+                    angle_max_rad: PLAN_MARGIN * b[3],
                     ..base
                 },
                 p.canal_roll,
@@ -182,7 +190,7 @@ impl Mpc {
             (
                 ChannelKind::Heave,
                 ChannelSpec {
-                    position_max_m: b[2],
+                    position_max_m: PLAN_MARGIN * b[2],
                     q_force: p.q_force_z,
                     ..base
                 },
@@ -191,7 +199,7 @@ impl Mpc {
             (
                 ChannelKind::Yaw,
                 ChannelSpec {
-                    angle_max_rad: b[5],
+                    angle_max_rad: PLAN_MARGIN * b[5],
                     ..base
                 },
                 p.canal_yaw,
@@ -225,7 +233,7 @@ impl Mpc {
             .collect::<Vec<Channel>>();
         let joint = JointQp::new(
             &channels.iter().map(|c| &c.qp).collect::<Vec<_>>(),
-            workspace.legs,
+            workspace.legs.shrunk(PLAN_MARGIN),
             max_iter,
         );
         let control_period_s = 1.0 / p.control_rate_hz;
@@ -373,15 +381,22 @@ impl Mpc {
         }
     }
 
-    fn output(&self) -> CueOutput {
+    /// The pose the channels' models hold (before the guard).
+    fn model_pose(&self) -> [f64; 6] {
         let mut pose = [0.0; 6];
         for ch in &self.channels {
             for (index, row) in &ch.model.pose_rows {
                 pose[*index] = row.dot(&ch.z);
             }
         }
+        pose
+    }
+
+    fn output(&self) -> CueOutput {
+        let pose = self.model_pose();
         let clamped = self.workspace.clamp(&Pose::from_array(pose)).to_array();
-        let pose = Pose::from_array(self.workspace.legs.scale_into(&clamped).0);
+        let (scaled, _) = self.workspace.legs.scale_into(&clamped);
+        let pose = Pose::from_array(scaled);
         let (s, l) = (&self.channels[0], &self.channels[1]);
         let (h, y) = (&self.channels[2], &self.channels[3]);
         CueOutput {
@@ -448,8 +463,18 @@ impl CueingAlgorithm for Mpc {
         }
         self.step_count += 1;
         let (grid_s, washout, dt) = (self.grid_s, self.params.washout_radps, self.dt_s);
+        // First-order lag on the applied control, `τ u̇ = u_plan − u` (exact for the step):
+        // the plan's controls are piecewise constant and change at every re-plan, and a jump
+        // of a rate control is a jump of the pose's velocity, felt as a spike.
+        let tau = self.params.control_smoothing_s;
+        let follow = if tau.is_finite() && tau > 0.0 {
+            1.0 - (-dt / tau).exp()
+        } else {
+            1.0
+        };
         for (c, ch) in self.channels.iter_mut().enumerate() {
-            let u = ch.control(grid_s, washout);
+            let target = ch.control(grid_s, washout);
+            let u = &ch.u_applied + (target - &ch.u_applied) * follow;
             ch.z = ch.sim.step(&ch.z, &u, &self.reference_now[c]);
             if !ch.z.iter().all(|v| v.is_finite()) {
                 // Cannot happen with finite, clipped references; never let it reach the pose.
@@ -459,7 +484,11 @@ impl CueingAlgorithm for Mpc {
             ch.u_applied = u;
             ch.plan_age_s += dt;
         }
-        self.output()
+        let out = self.output();
+        if out.pose != Pose::from_array(self.model_pose()) {
+            self.counters.pose_guard_steps += 1;
+        }
+        out
     }
 
     fn diagnostics(&self) -> Option<serde_json::Value> {

@@ -66,6 +66,10 @@ pub struct MpcParams {
     /// the controls are held over blocks that lengthen towards the horizon's end; at least
     /// the number of grid steps means no blocking.
     pub control_blocks: f64,
+    /// Time constant of the first-order lag between the plan's controls and the applied
+    /// ones (s): keeps the pose's velocity continuous across re-plans; 0 applies the plan
+    /// as it is.
+    pub control_smoothing_s: f64,
     /// Rate at which the QP is solved (Hz); between solves the plan's first control is
     /// applied at the simulation rate.
     pub control_rate_hz: f64,
@@ -139,6 +143,7 @@ impl Default for MpcParams {
             horizon_s: 2.0,
             grid_s: 0.1,
             control_blocks: 5.0,
+            control_smoothing_s: 0.05,
             control_rate_hz: 100.0,
             preview: false,
             reference_decay_radps: 0.0,
@@ -165,7 +170,7 @@ impl Default for MpcParams {
             workspace_share: WorkspaceShare::default(),
             leg_stroke_share: 0.75,
             washout_radps: 1.0,
-            solver_max_iter: 50.0,
+            solver_max_iter: 1000.0,
         }
     }
 }

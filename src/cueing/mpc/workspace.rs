@@ -222,6 +222,25 @@ impl LegPolytope {
         at(s_lo * BOX_SAFETY)
     }
 
+    /// The same polytope with each leg's range about neutral shrunk by `factor` (≤ 1).
+    pub fn shrunk(&self, factor: f64) -> LegPolytope {
+        let f = if factor.is_finite() {
+            factor.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        LegPolytope {
+            upper_m: std::array::from_fn(|i| {
+                self.neutral_m[i] + f * (self.upper_m[i] - self.neutral_m[i])
+            }),
+            lower_m: std::array::from_fn(|i| {
+                self.neutral_m[i] - f * (self.neutral_m[i] - self.lower_m[i])
+            }),
+            stroke_share: self.stroke_share * f,
+            ..*self
+        }
+    }
+
     /// The linearised length of leg `i` at pose `q` (m).
     pub fn length(&self, i: usize, q: &[f64; 6]) -> f64 {
         self.neutral_m[i] + (0..6).map(|j| self.jacobian[i][j] * q[j]).sum::<f64>()

@@ -72,11 +72,61 @@ fn adversarial_input_never_reaches_the_platform() {
     let rig = Rig::load("default").unwrap();
     let mut mpc = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
     mpc.reset(&MotionSample::AT_REST);
+    let mut predicted = 0;
     for k in 0..12_000 {
         let out = mpc.step(&adversarial(k));
         assert!(out.pose.is_finite(), "step {k}: {:?}", out.pose);
         assert!(check(&rig, &out.pose).is_ok(), "step {k}: {:?}", out.pose);
         assert!(mpc.workspace().contains(&out.pose));
+        if k % 10 == 0 {
+            predicted += every_predicted_pose_is_inside(&rig, &mpc, k);
+        }
+    }
+    assert!(predicted > 10_000, "{predicted}");
+}
+
+/// Every pose the last plan predicts passes the rig check (IK, leg and joint limits);
+/// the number checked.
+fn every_predicted_pose_is_inside(rig: &Rig, mpc: &Mpc, k: usize) -> usize {
+    for (i, q) in mpc.predicted_poses().iter().enumerate() {
+        let pose = Pose::from_array(*q);
+        assert!(
+            check(rig, &pose).is_ok(),
+            "step {k}, grid step {}: predicted {q:?}",
+            i + 1
+        );
+    }
+    mpc.predicted_poses().len()
+}
+
+#[test]
+fn every_predicted_pose_of_every_scenario_is_inside_the_legs_limits() {
+    use washout::aircraft::AircraftModel;
+    use washout::pipeline::{AircraftSource, MotionSource};
+    use washout::scenario::Scenario;
+    let rig = Rig::load("default").unwrap();
+    let model = AircraftModel::load("c172").unwrap();
+    for name in SCENARIOS
+        .iter()
+        .copied()
+        .chain(["scenarios/keyboard-dive-turn.toml"])
+    {
+        let scenario = Scenario::load(name).unwrap();
+        let mut source = AircraftSource::scripted(&model, &scenario, 0.001).unwrap();
+        let mut mpc = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
+        let (mut k, mut checked) = (0, 0);
+        while let Ok(s) = source.next(k as f64 * 0.001, 0.001) {
+            if k == 0 {
+                mpc.reset(&s.motion);
+            } else {
+                mpc.step(&s.motion);
+            }
+            if k % 10 == 1 {
+                checked += every_predicted_pose_is_inside(&rig, &mpc, k);
+            }
+            k += 1;
+        }
+        assert!(checked > 25_000, "{name}: {checked}");
     }
 }
 

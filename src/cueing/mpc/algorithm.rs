@@ -100,6 +100,8 @@ pub struct Mpc {
     reference_now: [DVector<f64>; 4],
     /// Every solve fails (the fallback test's seam; see [`Mpc::fail_every_solve`]).
     fail_every_solve: bool,
+    /// The poses the last successful plan predicts at grid steps 1..N.
+    predicted: Vec<[f64; 6]>,
 }
 
 /// Why the algorithm could not be built.
@@ -252,6 +254,7 @@ impl Mpc {
             preview_spacing_s: dt_s,
             reference_now: std::array::from_fn(|i| DVector::zeros(if i < 2 { 2 } else { 1 })),
             fail_every_solve: false,
+            predicted: Vec::new(),
         })
     }
 
@@ -259,6 +262,12 @@ impl Mpc {
     /// (previous plan, then washout to neutral) can be tested on a moved platform.
     pub fn fail_every_solve(&mut self, fail: bool) {
         self.fail_every_solve = fail;
+    }
+
+    /// The poses (x, y, z, roll, pitch, yaw; relative to neutral) that the last successful
+    /// plan predicts at the grid steps 1..N, on the prediction model.
+    pub fn predicted_poses(&self) -> &[[f64; 6]] {
+        &self.predicted
     }
 
     /// The workspace box the plans stay in.
@@ -369,6 +378,19 @@ impl Mpc {
         self.counters.solver_iterations += u64::from(self.joint.last_iterations());
         match solved {
             Ok(values) => {
+                // The poses the plan predicts at the grid steps (what the QP constrained).
+                let n = self.qp_steps();
+                self.predicted.clear();
+                self.predicted.resize(n, [0.0; 6]);
+                for ((ch, v), r) in self.channels.iter().zip(&values).zip(&references) {
+                    let v = DVector::from_column_slice(v);
+                    for map in &ch.qp.pose_maps {
+                        let pose = &map.u * &v + &map.z * &ch.z + &map.r * r;
+                        for (k, p) in self.predicted.iter_mut().enumerate() {
+                            p[map.index] = pose[k];
+                        }
+                    }
+                }
                 for (ch, v) in self.channels.iter_mut().zip(values) {
                     ch.plan = ch.qp.expand(&v);
                     ch.plan_age_s = 0.0;

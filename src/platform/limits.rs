@@ -198,8 +198,9 @@ pub fn band(rate_per_s: f64) -> f64 {
 /// neutral the usage exceeds the largest constraint by at most `ln 24 / β` ≈ 0.08.
 pub const SHARPNESS: f64 = 40.0;
 
-/// Bisection steps for the gauge (relative precision 2⁻⁵⁰).
-const GAUGE_STEPS: usize = 50;
+/// Most evaluations of the gauge's root finding (it stops at a bracket of 2⁻⁴⁰ relative,
+/// usually within a dozen).
+const GAUGE_STEPS: usize = 60;
 
 /// Smooth workspace usage `U(q) = (1/β)·ln Σⱼ exp(β·gⱼ(q))` (dimensionless): `U ≤ 1`
 /// implies [`check`] passes (see the module's law). Infinite for a non-finite pose.
@@ -248,26 +249,53 @@ fn inside_knee(rig: &Rig, c: &Pose, knee: f64) -> bool {
     usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, 1.0 / knee)) < 1.0
 }
 
-/// The gauge `ρ(c) = 1/s*`, `U(s*·c) = 1`, by bisection on `[0, 1/ρ_min]`: at least
-/// [`GAUGE_MIN`]; infinite when even neutral has `U ≥ 1` (a rig with no smooth workspace).
+/// The gauge `ρ(c) = 1/s*`, `U(s*·c) = 1`, on `[0, 1/ρ_min]`: at least [`GAUGE_MIN`];
+/// infinite when even neutral has `U ≥ 1` (a rig with no smooth workspace). The root is
+/// bracketed and found by the Illinois variant of false position (superlinear, about a
+/// dozen evaluations of `U` where bisection took 50), to a bracket of 2⁻⁴⁰ relative, and
+/// the feasible end of the bracket is returned, so `U(c/ρ) < 1` as before.
 pub fn gauge(rig: &Rig, c: &Pose) -> f64 {
     let hi0 = 1.0 / GAUGE_MIN;
-    if usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, hi0)) < 1.0 {
+    let f = |s: f64| usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, s)) - 1.0;
+    let f_hi = f(hi0);
+    if f_hi < 0.0 {
         return GAUGE_MIN;
     }
-    if usage(rig, &Pose::NEUTRAL) >= 1.0 {
+    let f_lo = f(0.0);
+    if f_lo >= 0.0 {
         return f64::INFINITY;
     }
-    let (mut lo, mut hi) = (0.0, hi0);
+    // Bracket [a, b] with f(a) < 0 ≤ f(b); `fa`, `fb` are the (Illinois-scaled) values.
+    let (mut a, mut fa, mut b, mut fb) = (0.0, f_lo, hi0, f_hi);
+    let mut kept = 0i8;
     for _ in 0..GAUGE_STEPS {
-        let mid = 0.5 * (lo + hi);
-        if usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, mid)) < 1.0 {
-            lo = mid;
+        if b - a <= b * f64::EPSILON * 4096.0 {
+            break;
+        }
+        let secant = (a * fb - b * fa) / (fb - fa);
+        let s = if secant > a && secant < b && fb.is_finite() {
+            secant
         } else {
-            hi = mid;
+            0.5 * (a + b)
+        };
+        let fs = f(s);
+        if fs < 0.0 {
+            a = s;
+            fa = fs;
+            if kept == 1 {
+                fb *= 0.5;
+            }
+            kept = 1;
+        } else {
+            b = s;
+            fb = fs;
+            if kept == -1 {
+                fa *= 0.5;
+            }
+            kept = -1;
         }
     }
-    if lo > 0.0 { 1.0 / lo } else { f64::INFINITY }
+    if a > 0.0 { 1.0 / a } else { f64::INFINITY }
 }
 
 /// The soft saturation `σ(ρ)` for the band `w`: identity to the knee `1 − w`,

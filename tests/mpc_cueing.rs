@@ -156,23 +156,19 @@ fn a_failing_solver_falls_back_to_the_previous_plan_then_to_neutral() {
     }
 
     // A working solver moves the platform; then every solve fails.
-    let mut good = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
-    good.reset(&MotionSample::AT_REST);
-    for k in 0..3000 {
-        good.step(&sample(
-            [3.0, 2.0, -9.80665 - 3.0],
-            [0.0, 0.0, 0.2 * ((k / 500) % 2) as f64],
-        ));
-    }
+    let moved = || {
+        let mut mpc = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
+        mpc.reset(&MotionSample::AT_REST);
+        for k in 0..3000 {
+            mpc.step(&sample(
+                [3.0, 2.0, -9.80665 - 3.0],
+                [0.0, 0.0, 0.2 * ((k / 500) % 2) as f64],
+            ));
+        }
+        mpc
+    };
+    let (mut good, mut twin) = (moved(), moved());
     assert_eq!(good.counters().failed_solves, 0);
-    let mut twin = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();
-    twin.reset(&MotionSample::AT_REST);
-    for k in 0..3000 {
-        twin.step(&sample(
-            [3.0, 2.0, -9.80665 - 3.0],
-            [0.0, 0.0, 0.2 * ((k / 500) % 2) as f64],
-        ));
-    }
     good.fail_every_solve(true);
     let before = good.counters();
     let hold = sample([3.0, 2.0, -9.80665 - 3.0], [0.0, 0.0, 0.0]);

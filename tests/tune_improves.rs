@@ -61,14 +61,7 @@ fn tuned_preset_beats_defaults_everywhere_without_limiting() {
     let report = tune(&preset);
     assert_better_everywhere(&report, 4);
     // The preset is a parameter file like any other.
-    let o = Command::new(env!("CARGO_BIN_EXE_washout"))
-        .args(["run", "pull-up", "--cueing"])
-        .arg(&preset)
-        .arg("--out")
-        .arg(dir.join("run"))
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run_preset(&preset, "pull-up", &dir.join("run"));
     assert!(dir.join("run/preset.csv").exists());
     // Same seed, same preset.
     let again = dir.join("again.toml");
@@ -94,11 +87,16 @@ fn optimal_is_tuned_by_its_weights() {
         text.contains("algorithm = \"optimal\"") && text.contains("[optimal.surge]"),
         "{text}"
     );
+    run_preset(&preset, "roll-turn", &dir.join("run"));
+}
+
+/// `washout run SCENARIO --cueing PRESET --out OUT` succeeds.
+fn run_preset(preset: &std::path::Path, scenario: &str, out: &std::path::Path) {
     let o = Command::new(env!("CARGO_BIN_EXE_washout"))
-        .args(["run", "roll-turn", "--cueing"])
-        .arg(&preset)
+        .args(["run", scenario, "--cueing"])
+        .arg(preset)
         .arg("--out")
-        .arg(dir.join("run"))
+        .arg(out)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -168,18 +168,10 @@ impl ClassicalParams {
             ));
         }
         super::param_table::check_all(&super::param_table::classical(), self, c, prefix)?;
-        if let Some(dz) = &self.deadzone
-            && dz.return_accel_mps2 > dz.threshold_mps2
-        {
-            return Err(c.error(
-                &format!("{prefix}deadzone.return_accel_mps2"),
-                format!(
-                    "value {} must be at most the threshold {} (the return must stay below the perception threshold)",
-                    dz.return_accel_mps2, dz.threshold_mps2
-                ),
-            ));
+        match &self.deadzone {
+            Some(dz) => dz.check_return(c, prefix),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 

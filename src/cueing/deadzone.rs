@@ -30,6 +30,27 @@ pub struct DeadZoneParams {
     pub return_accel_mps2: f64,
 }
 
+impl DeadZoneParams {
+    /// The return acceleration must stay at most the threshold (below perception); `prefix`
+    /// is the table holding `deadzone` (for the error's place).
+    pub fn check_return(
+        &self,
+        c: &crate::config::Checker,
+        prefix: &str,
+    ) -> Result<(), crate::error::InputError> {
+        if self.return_accel_mps2 > self.threshold_mps2 {
+            return Err(c.error(
+                &format!("{prefix}deadzone.return_accel_mps2"),
+                format!(
+                    "value {} must be at most the threshold {} (the return must stay below the perception threshold)",
+                    self.return_accel_mps2, self.threshold_mps2
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for DeadZoneParams {
     fn default() -> Self {
         DeadZoneParams {

@@ -270,16 +270,7 @@ fn validate_dead_zone(
         ..ClassicalParams::default()
     };
     super::param_table::check_all(&rows, &holder, c, prefix)?;
-    if dz.return_accel_mps2 > dz.threshold_mps2 {
-        return Err(c.error(
-            &format!("{prefix}deadzone.return_accel_mps2"),
-            format!(
-                "value {} must be at most the threshold {} (the return must stay below the perception threshold)",
-                dz.return_accel_mps2, dz.threshold_mps2
-            ),
-        ));
-    }
-    Ok(())
+    dz.check_return(c, prefix)
 }
 
 /// Defaults of a built-in algorithm by name.

@@ -414,14 +414,16 @@ impl Mpc {
         pose
     }
 
-    fn output(&self) -> CueOutput {
-        let pose = self.model_pose();
-        let clamped = self.workspace.clamp(&Pose::from_array(pose)).to_array();
+    /// The output, and whether the guard had to move the model's pose into the workspace.
+    fn output(&self) -> (CueOutput, bool) {
+        let model = Pose::from_array(self.model_pose());
+        let clamped = self.workspace.clamp(&model).to_array();
         let (scaled, _) = self.workspace.legs.scale_into(&clamped);
         let pose = Pose::from_array(scaled);
+        let guarded = pose != model;
         let (s, l) = (&self.channels[0], &self.channels[1]);
         let (h, y) = (&self.channels[2], &self.channels[3]);
-        CueOutput {
+        let out = CueOutput {
             pose,
             channels: ChannelSignals {
                 hp_accel_mps2: [s.u_applied[0], l.u_applied[0], h.u_applied[0]],
@@ -429,7 +431,8 @@ impl Mpc {
                 tilt_rate_radps: [l.u_applied[1], s.u_applied[1]],
                 hp_rate_radps: [l.u_applied[2], s.u_applied[2], y.u_applied[0]],
             },
-        }
+        };
+        (out, guarded)
     }
 }
 
@@ -475,7 +478,7 @@ impl CueingAlgorithm for Mpc {
         self.reference_now = refs;
         self.step_count = 0;
         self.counters = MpcCounters::default();
-        self.output()
+        self.output().0
     }
 
     fn step(&mut self, input: &MotionSample) -> CueOutput {
@@ -506,8 +509,8 @@ impl CueingAlgorithm for Mpc {
             ch.u_applied = u;
             ch.plan_age_s += dt;
         }
-        let out = self.output();
-        if out.pose != Pose::from_array(self.model_pose()) {
+        let (out, guarded) = self.output();
+        if guarded {
             self.counters.pose_guard_steps += 1;
         }
         out

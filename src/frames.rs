@@ -10,20 +10,70 @@ pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
 
 /// `parent_from_body` for Euler angles (rad), Z-Y-X order.
 pub fn rotation_zyx(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Matrix3<f64> {
-    let (sf, cf) = roll_rad.sin_cos();
-    let (st, ct) = pitch_rad.sin_cos();
-    let (sp, cp) = yaw_rad.sin_cos();
-    Matrix3::new(
-        cp * ct,
-        cp * st * sf - sp * cf,
-        cp * st * cf + sp * sf,
-        sp * ct,
-        sp * st * sf + cp * cf,
-        sp * st * cf - cp * sf,
-        -st,
-        ct * sf,
-        ct * cf,
-    )
+    EulerTrig::new(roll_rad, pitch_rad, yaw_rad).rotation()
+}
+
+/// Sines and cosines of Z-Y-X Euler angles, computed once for the rotation and the rate
+/// transform of the same attitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EulerTrig {
+    /// (sin φ, cos φ).
+    pub roll: (f64, f64),
+    /// (sin θ, cos θ).
+    pub pitch: (f64, f64),
+    /// (sin ψ, cos ψ).
+    pub yaw: (f64, f64),
+}
+
+impl EulerTrig {
+    /// The sines and cosines of these angles (rad).
+    pub fn new(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Self {
+        EulerTrig {
+            roll: roll_rad.sin_cos(),
+            pitch: pitch_rad.sin_cos(),
+            yaw: yaw_rad.sin_cos(),
+        }
+    }
+
+    /// `parent_from_body`, `R = Rz(ψ)·Ry(θ)·Rx(φ)`.
+    pub fn rotation(&self) -> Matrix3<f64> {
+        let ((sf, cf), (st, ct), (sp, cp)) = (self.roll, self.pitch, self.yaw);
+        Matrix3::new(
+            cp * ct,
+            cp * st * sf - sp * cf,
+            cp * st * cf + sp * sf,
+            sp * ct,
+            sp * st * sf + cp * cf,
+            sp * st * cf - cp * sf,
+            -st,
+            ct * sf,
+            ct * cf,
+        )
+    }
+
+    /// Body rates (p, q, r) from Euler-angle rates at this attitude (see
+    /// [`body_rates_from_euler_rates`]).
+    pub fn body_rates_from_euler_rates(&self, euler: Vector3<f64>) -> Vector3<f64> {
+        let ((sf, cf), (st, ct)) = (self.roll, self.pitch);
+        Vector3::new(
+            euler.x - st * euler.z,
+            cf * euler.y + sf * ct * euler.z,
+            -sf * euler.y + cf * ct * euler.z,
+        )
+    }
+
+    /// Euler-angle rates from body rates at this attitude (see
+    /// [`euler_rates_from_body_rates`]).
+    pub fn euler_rates_from_body_rates(&self, body: Vector3<f64>) -> Vector3<f64> {
+        let ((sf, cf), (st, ct)) = (self.roll, self.pitch);
+        let ct = ct.max(1e-6);
+        let tt = st / ct;
+        Vector3::new(
+            body.x + sf * tt * body.y + cf * tt * body.z,
+            cf * body.y - sf * body.z,
+            (sf * body.y + cf * body.z) / ct,
+        )
+    }
 }
 
 /// Euler-angle rates (φ̇, θ̇, ψ̇) from body rates (p, q, r): the `T_s` matrix of the classical
@@ -33,14 +83,7 @@ pub fn euler_rates_from_body_rates(
     pitch_rad: f64,
     body: Vector3<f64>,
 ) -> Vector3<f64> {
-    let (sf, cf) = roll_rad.sin_cos();
-    let ct = pitch_rad.cos().max(1e-6);
-    let tt = pitch_rad.sin() / ct;
-    Vector3::new(
-        body.x + sf * tt * body.y + cf * tt * body.z,
-        cf * body.y - sf * body.z,
-        (sf * body.y + cf * body.z) / ct,
-    )
+    EulerTrig::new(roll_rad, pitch_rad, 0.0).euler_rates_from_body_rates(body)
 }
 
 /// Body rates (p, q, r) from Euler-angle rates: the inverse of [`euler_rates_from_body_rates`].
@@ -49,13 +92,7 @@ pub fn body_rates_from_euler_rates(
     pitch_rad: f64,
     euler: Vector3<f64>,
 ) -> Vector3<f64> {
-    let (sf, cf) = roll_rad.sin_cos();
-    let (st, ct) = pitch_rad.sin_cos();
-    Vector3::new(
-        euler.x - st * euler.z,
-        cf * euler.y + sf * ct * euler.z,
-        -sf * euler.y + cf * ct * euler.z,
-    )
+    EulerTrig::new(roll_rad, pitch_rad, 0.0).body_rates_from_euler_rates(euler)
 }
 
 /// A rigid-body pose: translation (m) and Z-Y-X Euler angles (rad). Used for the platform's
@@ -118,7 +155,12 @@ impl Pose {
 
     /// Rotation `R = Rz(ψ)·Ry(θ)·Rx(φ)`, `parent_from_body` (see [`rotation_zyx`]).
     pub fn rotation(&self) -> Matrix3<f64> {
-        rotation_zyx(self.roll_rad, self.pitch_rad, self.yaw_rad)
+        self.trig().rotation()
+    }
+
+    /// Sines and cosines of the Euler angles.
+    pub fn trig(&self) -> EulerTrig {
+        EulerTrig::new(self.roll_rad, self.pitch_rad, self.yaw_rad)
     }
 
     /// `a + s·(b − a)`, component-wise.

@@ -21,7 +21,7 @@ use super::{
 };
 use crate::config::Checker;
 use crate::error::InputError;
-use crate::frames::{Pose, STANDARD_GRAVITY_MPS2, euler_rates_from_body_rates, rotation_zyx};
+use crate::frames::{EulerTrig, Pose, STANDARD_GRAVITY_MPS2, euler_rates_from_body_rates};
 use nalgebra::{SMatrix, Vector1, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -333,27 +333,37 @@ impl<const N: usize> Classical<N> {
     /// there `T_s` is singular and turned any roll or yaw rate into an unbounded yaw rate
     /// that did not wash out. The conversion uses the pitch clamped to ±84°, where it is
     /// exact for every pose a rig can reach.
-    fn euler_rates(&self, w_s: &Vector3<f64>) -> Vector3<f64> {
+    fn euler_rates(&self, trig: &EulerTrig, w_s: &Vector3<f64>) -> Vector3<f64> {
         const MAX_CONVERSION_PITCH_RAD: f64 = std::f64::consts::FRAC_PI_2 - 0.1;
-        let pitch = self
-            .attitude_rad
-            .y
-            .clamp(-MAX_CONVERSION_PITCH_RAD, MAX_CONVERSION_PITCH_RAD);
-        euler_rates_from_body_rates(self.attitude_rad.x, pitch, *w_s)
+        let pitch = self.attitude_rad.y;
+        if pitch.abs() <= MAX_CONVERSION_PITCH_RAD {
+            trig.euler_rates_from_body_rates(*w_s)
+        } else {
+            let clamped = pitch.clamp(-MAX_CONVERSION_PITCH_RAD, MAX_CONVERSION_PITCH_RAD);
+            euler_rates_from_body_rates(self.attitude_rad.x, clamped, *w_s)
+        }
+    }
+
+    /// Sines and cosines of the last commanded attitude.
+    fn attitude_trig(&self) -> EulerTrig {
+        let a = self.attitude_rad;
+        EulerTrig::new(a.x, a.y, a.z)
     }
 
     /// Tilt angles (roll, pitch) that make gravity reproduce the low-passed specific force.
     fn tilt_target(f_lp_x: f64, f_lp_y: f64) -> [f64; 2] {
         let g = STANDARD_GRAVITY_MPS2;
-        let pitch = (f_lp_x / g).clamp(-1.0, 1.0).asin();
-        let roll = -(f_lp_y / (g * pitch.cos())).clamp(-1.0, 1.0).asin();
+        let sin_pitch = (f_lp_x / g).clamp(-1.0, 1.0);
+        let pitch = sin_pitch.asin();
+        // cos(asin s) = √(1 − s²), θ ∈ [−π/2, π/2].
+        let cos_pitch = (1.0 - sin_pitch * sin_pitch).sqrt();
+        let roll = -(f_lp_y / (g * cos_pitch)).clamp(-1.0, 1.0).asin();
         [roll, pitch]
     }
 
     /// Inertial acceleration demand `a_I = L_IS(β) f_s + g`.
-    fn inertial_demand(&self, f_s: &Vector3<f64>) -> Vector3<f64> {
-        let a = self.attitude_rad;
-        rotation_zyx(a.x, a.y, a.z) * f_s + Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2)
+    fn inertial_demand(trig: &EulerTrig, f_s: &Vector3<f64>) -> Vector3<f64> {
+        trig.rotation() * f_s + Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2)
     }
 
     fn compose(
@@ -391,13 +401,13 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
         // The rotational high-pass rests at zero rate; a sustained rate would leave the
         // constant angle u/ω_b, which is the filter's true rest state.
         self.attitude_rad = Vector3::new(self.tilt_rad[0], self.tilt_rad[1], 0.0);
-        let euler = self.euler_rates(&w_s);
+        let euler = self.euler_rates(&self.attitude_trig(), &w_s);
         let rot: [[f64; 2]; 3] = std::array::from_fn(|i| {
             let y = self.rotational[i].reset_steady(&Vector1::new(euler[i]));
             [y[0], y[1]]
         });
         self.attitude_rad += Vector3::new(rot[0][0], rot[1][0], rot[2][0]);
-        let a_i = self.inertial_demand(&f_s);
+        let a_i = Self::inertial_demand(&self.attitude_trig(), &f_s);
         let mut translation: [[f64; 3]; 3] = std::array::from_fn(|i| {
             let y = self.translational[i].reset_steady(&Vector1::new(a_i[i]));
             [y[0], y[1], y[2]]
@@ -429,14 +439,16 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
                 limited_tilt_step(*tilt, *rate, target, rate_max, accel_max, self.dt_s);
         }
         let tilt_rate = self.tilt_rate_radps;
-        // Rotational channel.
-        let euler = self.euler_rates(&w_s);
+        // Rotational channel; the sines and cosines of the last attitude serve `T_s` and
+        // `L_IS`.
+        let trig = self.attitude_trig();
+        let euler = self.euler_rates(&trig, &w_s);
         let rot: [[f64; 2]; 3] = std::array::from_fn(|i| {
             let y = self.rotational[i].step(&Vector1::new(euler[i]));
             [y[0], y[1]]
         });
         // Translational channel, with the attitude of the previous step.
-        let a_i = self.inertial_demand(&f_s);
+        let a_i = Self::inertial_demand(&trig, &f_s);
         let mut translation: [[f64; 3]; 3] = std::array::from_fn(|i| {
             let y = self.translational[i].step(&Vector1::new(a_i[i]));
             [y[0], y[1], y[2]]

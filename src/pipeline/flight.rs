@@ -148,15 +148,22 @@ impl<S: MotionSource> Flight<S> {
                 return Err(termination);
             }
         };
-        self.rows.clear();
         self.hand_out_preview();
         let first = self.step_index == 0;
-        for lane in &mut self.lanes {
-            self.rows.push(if first {
-                lane.reset(&self.rig, t_s, &sample.motion, sample.aircraft)
-            } else {
-                lane.step(&self.rig, t_s, &sample.motion, sample.aircraft)
-            });
+        if first || self.rows.len() != self.lanes.len() {
+            self.rows.clear();
+            for lane in &mut self.lanes {
+                self.rows.push(if first {
+                    lane.reset(&self.rig, t_s, &sample.motion, sample.aircraft)
+                } else {
+                    lane.step(&self.rig, t_s, &sample.motion, sample.aircraft)
+                });
+            }
+        } else {
+            // Each row is written in its place (no copy through a temporary).
+            for (lane, row) in self.lanes.iter_mut().zip(&mut self.rows) {
+                *row = lane.step(&self.rig, t_s, &sample.motion, sample.aircraft);
+            }
         }
         self.step_index += 1;
         let sample = self.last.insert(sample);

@@ -88,7 +88,7 @@ impl Lane {
     ) -> Row {
         let cue = self.cueing.step(sample);
         let limited = self.limiter.apply(rig, &cue.pose);
-        let felt = self.felt.step(rig, &limited.pose);
+        let felt = self.felt.step_with_trig(rig, &limited.pose, &limited.trig);
         row(t_s, sample, aircraft, &cue, &limited, felt)
     }
 

@@ -6,7 +6,7 @@
 //! rates from the Euler-angle rates (backward differences) through the inverse of `T_s`.
 
 use super::geometry::Rig;
-use crate::frames::{Pose, STANDARD_GRAVITY_MPS2, body_rates_from_euler_rates};
+use crate::frames::{EulerTrig, Pose, STANDARD_GRAVITY_MPS2};
 use nalgebra::{Matrix3, Vector3};
 
 /// Specific force (m/s²) and angular rate (rad/s) felt at the head, cab axes.
@@ -44,7 +44,12 @@ impl FeltMotionTracker {
 
     /// What is felt at `pose`, reached one step after the previous call.
     pub fn step(&mut self, rig: &Rig, pose: &Pose) -> FeltMotion {
-        let r = pose.rotation();
+        self.step_with_trig(rig, pose, &pose.trig())
+    }
+
+    /// [`Self::step`] with the sines and cosines of the pose's angles already computed.
+    pub fn step_with_trig(&mut self, rig: &Rig, pose: &Pose, trig: &EulerTrig) -> FeltMotion {
+        let r = trig.rotation();
         let h = head_in_base(rig, pose, &r);
         let accel = (h - 2.0 * self.head_m[0] + self.head_m[1]) / (self.dt_s * self.dt_s);
         let f = r.transpose() * (accel - Vector3::new(0.0, 0.0, STANDARD_GRAVITY_MPS2));
@@ -53,7 +58,7 @@ impl FeltMotionTracker {
             pose.pitch_rad - self.pose.pitch_rad,
             pose.yaw_rad - self.pose.yaw_rad,
         ) / self.dt_s;
-        let rates = body_rates_from_euler_rates(pose.roll_rad, pose.pitch_rad, euler_rates);
+        let rates = trig.body_rates_from_euler_rates(euler_rates);
         self.head_m = [h, self.head_m[0]];
         self.pose = *pose;
         FeltMotion {

@@ -63,7 +63,8 @@
 
 use super::geometry::Rig;
 use super::kinematics::leg_vectors_with_rotation;
-use crate::frames::Pose;
+use super::neutral_reach::NeutralReach;
+use crate::frames::{EulerTrig, Pose};
 
 /// Why a pose is outside the workspace.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,7 +106,48 @@ pub fn check(rig: &Rig, pose: &Pose) -> Result<[f64; 6], Violation> {
         return Err(Violation::NotFinite);
     }
     let r = pose.rotation();
+    check_with_rotation(rig, pose, &r)
+}
+
+/// [`check`], skipping the joint angles (they pass) when `pose` is within `joints` (a reach
+/// at level 1, see [`super::neutral_reach`]); the same result.
+/// Also returns the sines and cosines of the pose's angles (computed on the way).
+fn check_near_neutral(
+    rig: &Rig,
+    pose: &Pose,
+    joints: &NeutralReach,
+) -> Result<([f64; 6], EulerTrig), Violation> {
+    if !pose.is_finite() {
+        return Err(Violation::NotFinite);
+    }
+    let trig = pose.trig();
+    let r = trig.rotation();
+    if !joints.contains_scaled(pose, 1.0) {
+        return check_with_rotation(rig, pose, &r).map(|l| (l, trig));
+    }
     let legs = leg_vectors_with_rotation(rig, pose, &r);
+    let (min, max) = (
+        rig.leg_min_m + rig.leg_margin_m,
+        rig.leg_max_m - rig.leg_margin_m,
+    );
+    let mut lengths = [0.0; 6];
+    for (i, l) in legs.iter().enumerate() {
+        let len = l.norm();
+        if !(min..=max).contains(&len) {
+            return Err(Violation::LegLength(i, len));
+        }
+        lengths[i] = len;
+    }
+    Ok((lengths, trig))
+}
+
+/// [`check`] of a finite pose with its rotation `r` (`cab_from`… `pose.rotation()`).
+fn check_with_rotation(
+    rig: &Rig,
+    pose: &Pose,
+    r: &nalgebra::Matrix3<f64>,
+) -> Result<[f64; 6], Violation> {
+    let legs = leg_vectors_with_rotation(rig, pose, r);
     let (min, max) = (
         rig.leg_min_m + rig.leg_margin_m,
         rig.leg_max_m - rig.leg_margin_m,
@@ -149,6 +191,8 @@ pub struct Limited {
     pub lengths_m: [f64; 6],
     /// True when the command was changed.
     pub limited: bool,
+    /// Sines and cosines of the pose's angles (for its rotation and rate transform).
+    pub trig: EulerTrig,
 }
 
 /// Largest `s ∈ [0, 1]` with `check(lerp(from, to, s))` passing, `from` feasible.
@@ -235,6 +279,14 @@ fn constraints(rig: &Rig, pose: &Pose) -> Option<[f64; 24]> {
         };
     }
     Some(g)
+}
+
+/// The largest normalised constraint `max gⱼ(q)` (infinite for a non-finite pose).
+#[cfg(test)]
+pub(crate) fn largest_constraint(rig: &Rig, pose: &Pose) -> f64 {
+    constraints(rig, pose).map_or(f64::INFINITY, |g| {
+        g.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+    })
 }
 
 /// Terms of the log-sum-exp this far below the largest (`β·(gⱼ − g_max)`) add less than
@@ -465,6 +517,11 @@ pub struct WorkspaceLimiter {
     bounds: MotionBounds,
     /// Largest distance of a top joint from the platform's centre (m).
     top_radius_m: f64,
+    /// Commands within this reach, scaled by 1/(1 − w_max), are inside the lowest knee (their
+    /// stage-1 gauge is that knee without computing it).
+    knee_reach: NeutralReach,
+    /// Poses within this reach pass every joint-angle check.
+    joints_reach: NeutralReach,
     dt_s: f64,
     /// Steps on which the limiter acted (the pose let through differed from the command).
     pub limited_steps: u64,
@@ -492,6 +549,8 @@ impl WorkspaceLimiter {
             gauge_rate: [0.0; 2],
             bounds: MotionBounds::for_rig(rig),
             top_radius_m: top_joint_radius_m(rig),
+            knee_reach: NeutralReach::for_level(rig, 1.0 - LN_CONSTRAINT_COUNT / SHARPNESS),
+            joints_reach: NeutralReach::for_level(rig, 1.0),
             dt_s,
             limited_steps: 0,
             hard_steps: 0,
@@ -513,6 +572,7 @@ impl WorkspaceLimiter {
                 pose: target,
                 lengths_m: lengths,
                 limited: target != *pose,
+                trig: target.trig(),
             },
             Err(_) => {
                 let (p, l) = bisect(rig, &Pose::NEUTRAL, pose, |_, _| true);
@@ -520,6 +580,7 @@ impl WorkspaceLimiter {
                     pose: p,
                     lengths_m: l,
                     limited: true,
+                    trig: p.trig(),
                 }
             }
         };
@@ -541,7 +602,14 @@ impl WorkspaceLimiter {
         if !command.is_finite() {
             return self.last_target;
         }
-        let rho = stage_gauge(rig, command);
+        let low = 1.0 - BAND_MAX;
+        // Within the knee reach every constraint of command/low is below 1 − ln 24/β, so
+        // `inside_knee` holds and the gauge is `low`: the same value, without the legs.
+        let rho = if self.knee_reach.contains_scaled(command, 1.0 / low) {
+            low
+        } else {
+            stage_gauge(rig, command)
+        };
         let growth = if rho.is_finite() && self.last_gauge.is_finite() {
             (rho - self.last_gauge) / self.dt_s
         } else {
@@ -632,29 +700,29 @@ impl WorkspaceLimiter {
         // Stage 2, leg speed: a step that moves a leg too fast is shortened along its own
         // direction by the ratio of the limit to the fastest leg's speed (leg lengths are
         // nearly linear over one step), so the pose moves at the limit without a jerk.
-        let mut checked = check(rig, &proposed);
-        if let (Some(m), Ok(l)) = (step_max, checked) {
+        let mut checked = check_near_neutral(rig, &proposed, &self.joints_reach);
+        if let (Some(m), Ok((l, _))) = (step_max, checked) {
             let fastest = (0..6)
                 .map(|i| (l[i] - self.last_lengths[i]).abs())
                 .fold(0.0, f64::max);
             if fastest > m {
                 proposed = Pose::lerp(self.last, proposed, 0.999 * m / fastest);
-                checked = check(rig, &proposed);
+                checked = check_near_neutral(rig, &proposed, &self.joints_reach);
             }
         }
-        let (pose, lengths) = match checked {
-            Ok(l) if !too_fast(&l) => (proposed, l),
+        let (pose, lengths, trig) = match checked {
+            Ok((l, trig)) if !too_fast(&l) => (proposed, l, trig),
             first => {
                 // Stage 3, the hard last resort.
                 self.hard_steps += 1;
                 let (mut p, mut l) = match first {
-                    Ok(l) => (proposed, l),
+                    Ok((l, _)) => (proposed, l),
                     Err(_) => bisect(rig, &Pose::NEUTRAL, &proposed, |_, _| true),
                 };
                 if too_fast(&l) {
                     (p, l) = bisect(rig, &self.last, &p, |_, l| !too_fast(l));
                 }
-                (p, l)
+                (p, l, p.trig())
             }
         };
         let limited = pose != *command;
@@ -672,6 +740,7 @@ impl WorkspaceLimiter {
             pose,
             lengths_m: lengths,
             limited,
+            trig,
         }
     }
 }

@@ -6,6 +6,7 @@ pub mod file;
 pub mod geometry;
 pub mod kinematics;
 pub mod limits;
+pub mod neutral_reach;
 
 pub use felt::{FeltMotion, FeltMotionTracker};
 pub use geometry::Rig;

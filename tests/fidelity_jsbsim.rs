@@ -425,8 +425,8 @@ fn c172_handling_within_20_percent_of_jsbsim_c172p() {
     // climb at 4.9 m/s; JSBSim itself climbs no faster (energy climb rate 2.9 m/s, mixture
     // leaned to the rated power). Measured as the energy climb rate: 3.0 m/s (60-61 % of
     // the published figure; the plain height rate over the same window, 3.5 m/s, counted
-    // the speed hold trading speed for height). Checked: at least 55 % of it.
-    let climb_known = best.1 >= 0.55 * PUBLISHED_CLIMB_MPS;
+    // the speed hold trading speed for height). Checked: at least 58 % of it.
+    let climb_known = best.1 >= 0.58 * PUBLISHED_CLIMB_MPS;
     table += &format!(
         "| max climb rate, full throttle (m/s) | {} | published {PUBLISHED_CLIMB_MPS} (JSBSim {best_jsb:.2}) | {:.2} | {:+.0} % | ±20 %{} |\n",
         best.0,
@@ -434,7 +434,7 @@ fn c172_handling_within_20_percent_of_jsbsim_c172p() {
         (best.1 / PUBLISHED_CLIMB_MPS - 1.0) * 100.0,
         match (climb_ok, climb_known) {
             (true, _) => "",
-            (false, true) => " KNOWN (≥ 55 % checked)",
+            (false, true) => " KNOWN (≥ 58 % checked)",
             (false, false) => " **FAIL**",
         }
     );

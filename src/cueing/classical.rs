@@ -355,8 +355,9 @@ impl<const N: usize> Classical<N> {
         let g = STANDARD_GRAVITY_MPS2;
         let sin_pitch = (f_lp_x / g).clamp(-1.0, 1.0);
         let pitch = sin_pitch.asin();
-        // cos(asin s) = √(1 − s²), θ ∈ [−π/2, π/2].
-        let cos_pitch = (1.0 - sin_pitch * sin_pitch).sqrt();
+        // cos(asin s) = √(1 − s²), θ ∈ [−π/2, π/2]; kept above 0 so that at |s| = 1 a zero
+        // lateral force gives roll 0 (not 0/0).
+        let cos_pitch = (1.0 - sin_pitch * sin_pitch).sqrt().max(f64::MIN_POSITIVE);
         let roll = -(f_lp_y / (g * cos_pitch)).clamp(-1.0, 1.0).asin();
         [roll, pitch]
     }
@@ -474,6 +475,20 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
 #[cfg(test)]
 mod tests {
     use super::limited_tilt_step;
+
+    #[test]
+    fn tilt_target_is_finite_at_and_beyond_one_g() {
+        use super::{Classical, STANDARD_GRAVITY_MPS2};
+        let g = STANDARD_GRAVITY_MPS2;
+        for (f_x, f_y) in [(g, 0.0), (-2.0 * g, 0.0), (2.0 * g, -0.0), (g, 1.0)] {
+            let [roll, pitch] = Classical::<2>::tilt_target(f_x, f_y);
+            assert!(roll.is_finite() && pitch.is_finite(), "{f_x}, {f_y}");
+            assert!(pitch.abs() == std::f64::consts::FRAC_PI_2, "{pitch}");
+            if f_y == 0.0 {
+                assert_eq!(roll, 0.0);
+            }
+        }
+    }
 
     /// Run the limiter to a step target at `rate_hz` for `t_end` s; returns the largest rate
     /// and acceleration and the final tilt and rate.

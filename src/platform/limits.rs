@@ -60,6 +60,11 @@
 //!
 //! A non-finite command holds the last target (stage 2 brings the pose to rest there). A step
 //! is `limited` when the pose let through differs from the command.
+//!
+//! Cost: a command so near neutral that [`super::neutral_reach`]'s conservative bound puts
+//! every constraint of `c/(1 − w_max)` below `1 − ln 24/β` has the stage-1 gauge `1 − w_max`
+//! without evaluating the constraints, and a pose that bound puts inside every joint-angle
+//! limit is checked for its leg lengths only; both give the same result as the full test.
 
 use super::geometry::Rig;
 use super::kinematics::leg_vectors_with_rotation;

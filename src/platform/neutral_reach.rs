@@ -28,7 +28,8 @@ pub struct NeutralReach {
     reach_m: f64,
 }
 
-/// Relative allowance for round-off between the bound and the constraints as computed.
+/// Allowance (in normalised constraint units) for round-off between the bound and the
+/// constraints as computed; ample for any joint-angle limit above about 0.001°.
 const ROUND_OFF: f64 = 1e-9;
 
 impl NeutralReach {
@@ -61,12 +62,13 @@ impl NeutralReach {
     }
 
     /// Whether every constraint of `pose` scaled by `scale ≥ 0` (`scale·pose` from neutral)
-    /// is within the level: `scale·δ(pose) < δ*`. False for a non-finite pose.
+    /// is within the level: `scale·δ(pose) < δ*`. False for a non-finite pose or scale and
+    /// for a negative scale.
     pub fn contains_scaled(&self, pose: &Pose, scale: f64) -> bool {
         let translation = (pose.x_m * pose.x_m + pose.y_m * pose.y_m + pose.z_m * pose.z_m).sqrt();
         let turn = pose.roll_rad.abs() + pose.pitch_rad.abs() + pose.yaw_rad.abs();
         // NaN compares false.
-        scale * (translation + self.top_radius_m * turn) < self.reach_m
+        scale >= 0.0 && scale * (translation + self.top_radius_m * turn) < self.reach_m
     }
 }
 
@@ -96,7 +98,9 @@ fn worst_constraint(rig: &Rig, top_radius_m: f64, delta: f64) -> f64 {
             (1.0 - base_angle.cos()) / base_den
         };
         let radial = rig.top_joints_m[i];
-        let top = if radial.norm() > 1e-9 {
+        // Where `limits` skips a joint (radius ≤ 1e-9 m) its constraint is 0; bounding it
+        // anyway is still an upper bound.
+        let top = if radial.norm() > 0.0 {
             let cos0 = l0.dot(&radial) / (len0 * radial.norm());
             let deviation = cos0.clamp(-1.0, 1.0).asin().abs() + turn + delta / top_radius_m;
             if deviation >= std::f64::consts::FRAC_PI_2 {

@@ -754,6 +754,77 @@ impl WorkspaceLimiter {
 mod tests {
     use super::*;
 
+    /// The default rig and variants a user's file could give: top joints at different radii
+    /// and turned, tight joint-angle limits, a wide leg margin, a lower neutral.
+    fn rig_variants() -> Vec<Rig> {
+        let base = Rig::load("default").unwrap();
+        let mut uneven = base.clone();
+        for (i, p) in uneven.top_joints_m.iter_mut().enumerate() {
+            let turn = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), 0.07);
+            *p = turn * *p * (0.8 + 0.07 * i as f64);
+        }
+        let mut tight = base.clone();
+        tight.base_joint_max_angle_rad = 0.75;
+        tight.top_joint_max_angle_rad = 0.45;
+        let mut margin = base.clone();
+        margin.leg_margin_m = 0.06;
+        let mut low = base.clone();
+        low.neutral_z_m *= 0.97;
+        vec![base, uneven, tight, margin, low]
+    }
+
+    /// The fast paths give what the full tests give: `check_near_neutral` the same lengths or
+    /// violation as `check`, and a command inside the knee reach the gauge `stage_gauge`
+    /// computes, on random poses from far inside to far outside, for every variant.
+    #[test]
+    fn near_neutral_shortcuts_agree_with_the_full_tests() {
+        let mut seed = 11u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let rigs = rig_variants();
+        for (i, r) in rigs.iter().enumerate() {
+            assert!(
+                check(r, &Pose::NEUTRAL).is_ok(),
+                "variant {i}: {:?}",
+                check(r, &Pose::NEUTRAL)
+            );
+        }
+        for rig in rigs {
+            let joints = NeutralReach::for_level(&rig, 1.0);
+            let knee = NeutralReach::for_level(&rig, 1.0 - LN_CONSTRAINT_COUNT / SHARPNESS);
+            let low = 1.0 - BAND_MAX;
+            let (mut fast_checks, mut fast_gauges) = (0, 0);
+            for k in 0..20_000 {
+                // Sizes from 1 mm / 1 mrad to 0.3 m / 0.3 rad.
+                let size = 10f64.powf(-3.0 + 2.5 * (k % 100) as f64 / 100.0);
+                let pose = Pose::from_array(std::array::from_fn(|_| size * next()));
+                let full = check(&rig, &pose);
+                assert_eq!(
+                    check_near_neutral(&rig, &pose, &joints).map(|(l, _)| l),
+                    full,
+                    "{pose:?}"
+                );
+                if joints.contains_scaled(&pose, 1.0) {
+                    fast_checks += 1;
+                }
+                if knee.contains_scaled(&pose, 1.0 / low) {
+                    fast_gauges += 1;
+                    assert_eq!(stage_gauge(&rig, &pose), low, "{pose:?}");
+                }
+            }
+            // The shortcuts do act (else they would save nothing), and not everywhere.
+            assert!(fast_checks > 2000 && fast_checks < 19_000, "{fast_checks}");
+            assert!(
+                fast_gauges > 1000 && fast_gauges < fast_checks,
+                "{fast_gauges}"
+            );
+        }
+    }
+
     #[test]
     fn saturation_is_identity_to_the_knee_c2_there_and_below_one() {
         for w in [BAND_MIN, 0.3, BAND_MAX] {

@@ -35,11 +35,12 @@ test: deps check-cargo
 	$(CARGO) build --release --no-default-features
 	$(CARGO) test --release --no-default-features
 
-## Formatting and lints, as CI runs them.
+## Formatting, lints and doc links, as CI runs them.
 lint: deps check-cargo
 	$(CARGO) fmt --check
 	$(CARGO) clippy --all-targets --release -- -D warnings
 	$(CARGO) clippy --all-targets --release --no-default-features -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --release --no-deps
 
 ## Throughput of every stage and of the pipeline, then the criterion benches.
 bench: deps check-cargo

@@ -150,7 +150,7 @@ pub const RETURN_QUIET_S: f64 = 60.0;
 /// Length of the [`return_probe`]'s manoeuvre (s).
 const PROBE_MANOEUVRE_S: f64 = 11.0;
 /// Weight of the return penalty (per tolerance exceeded).
-const RETURN_WEIGHT: f64 = 100.0;
+pub const RETURN_WEIGHT: f64 = 100.0;
 
 /// The return probe: a doublet on every axis at once, then [`RETURN_QUIET_S`] at rest, at
 /// the simulation step. From 1 s to 6 s: specific force (+5, −5, −g − 3) m/s², rates (+0.5,

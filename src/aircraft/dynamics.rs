@@ -7,7 +7,7 @@
 //! (thrust-line offset, engine torque reaction, propeller gyroscopic moment with
 //! `h = (s I_prop 2πn, 0, 0)`; see [`super::aero`] for the reference-point transfer).
 //!
-//! What does not change within a step is computed once per step ([`StepInputs`]): air
+//! What does not change within a step is computed once per step (`StepInputs`): air
 //! density at the step's altitude (the aircraft moves < 0.1 m vertically in a 1 ms step: a
 //! relative density change < 10⁻⁵), the surface deflections and the commanded engine power
 //! (they depend only on the controls, held constant over the step).
@@ -16,9 +16,9 @@
 //!
 //! Cost (the same equations, different round-off): each stage finds α from the step's
 //! starting α (`α = α₀ + atan δ`, [`Flow`]'s `near`), β by a short series, and its table
-//! segments from the step's start ([`super::lookup`]); the model keeps the reciprocals of
+//! segments from the step's start (`super::lookup`); the model keeps the reciprocals of
 //! its constants; the Euler angles and the density come from kept nearby references
-//! ([`super::fastmath`]); the rotation matrix is built once per evaluation and serves
+//! (`super::fastmath`); the rotation matrix is built once per evaluation and serves
 //! gravity, the NED velocity and the Euler angles. Results agree with evaluating every
 //! function directly to round-off (the fidelity table is unchanged to its printed digits).
 
@@ -413,7 +413,7 @@ pub struct Aircraft {
     pub model: AircraftModel,
     /// The state at the current time.
     pub state: AircraftState,
-    /// Reference values for the step's density and Euler angles ([`super::fastmath`]); they
+    /// Reference values for the step's density and Euler angles (`super::fastmath`); they
     /// save work only and never change a result.
     references: References,
 }

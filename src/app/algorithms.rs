@@ -1,6 +1,6 @@
 //! The algorithms list: one row per lane (colour, algorithm selector, remove), its parameter
 //! sliders, and adding a lane. Any algorithm may run in several lanes; labels stay unique
-//! (see [`lane_edits`](super::lane_edits)).
+//! (see [`lane_edits`]).
 
 use super::lane_edits::{self, defaults_instead};
 use super::palette;

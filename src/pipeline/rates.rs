@@ -15,7 +15,7 @@ pub struct Rates {
 }
 
 impl Rates {
-    /// Validate: the simulation rate in 10…100000 Hz, the log rate at least [`MIN_LOG_HZ`]
+    /// Validate: the simulation rate in 10…100000 Hz, the log rate at least `MIN_LOG_HZ`
     /// and dividing it.
     pub fn new(sim_hz: f64, log_hz: f64) -> Result<Rates, InputError> {
         if !sim_hz.is_finite() || !(10.0..=100_000.0).contains(&sim_hz) {

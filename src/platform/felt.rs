@@ -47,7 +47,8 @@ impl FeltMotionTracker {
         self.step_with_trig(rig, pose, &pose.trig())
     }
 
-    /// [`Self::step`] with the sines and cosines of the pose's angles already computed.
+    /// [`Self::step`] with the sines and cosines of the pose's angles already computed
+    /// (`trig` must be `pose.trig()`).
     pub fn step_with_trig(&mut self, rig: &Rig, pose: &Pose, trig: &EulerTrig) -> FeltMotion {
         let r = trig.rotation();
         let h = head_in_base(rig, pose, &r);

@@ -344,7 +344,7 @@ fn inside_knee(rig: &Rig, c: &Pose, knee: f64) -> bool {
     usage_below_one(rig, &Pose::lerp(Pose::NEUTRAL, *c, 1.0 / knee))
 }
 
-/// The gauge `ρ(c) = 1/s*`, `U(s*·c) = 1`, on `[0, 1/ρ_min]`: at least [`GAUGE_MIN`];
+/// The gauge `ρ(c) = 1/s*`, `U(s*·c) = 1`, on `[0, 1/ρ_min]`: at least `GAUGE_MIN`;
 /// infinite when even neutral has `U ≥ 1` (a rig with no smooth workspace). The root is
 /// bracketed and found by the Illinois variant of false position (superlinear, about a
 /// dozen evaluations of `U` where bisection took 50), to a bracket of 2⁻⁴⁰ relative, and
@@ -508,7 +508,9 @@ impl MotionBounds {
 }
 
 /// The limiter: its state is the last pose let through, that pose's velocity and the last
-/// target (all relative to neutral, base frame).
+/// target (all relative to neutral, base frame). It is made for one rig: its speed bounds and
+/// near-neutral reaches are computed from the rig given to [`WorkspaceLimiter::new`], so
+/// `apply` and `reset` must be given that same rig.
 #[derive(Debug, Clone)]
 pub struct WorkspaceLimiter {
     last: Pose,

@@ -11,7 +11,7 @@
 //! brought the pose to neutral first); DISABLE only from IDLE after a park (park before
 //! disable); a reported fault is latched and shown, and nothing but PARK is sent after it.
 //!
-//! Pose mapping (DOF signs [R], unconfirmed): roll = φ, pitch = θ, yaw = ψ, surge = x,
+//! Pose mapping (DOF signs \[R\], unconfirmed): roll = φ, pitch = θ, yaw = ψ, surge = x,
 //! lateral = y, heave = −z (washout's z is down, heave up).
 
 use crate::frames::Pose;

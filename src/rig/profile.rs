@@ -108,7 +108,7 @@ pub struct Profile {
     pub name: String,
     /// Free text.
     pub description: String,
-    /// How sure the protocol facts are (reference sheet tags [V], [D], [R]).
+    /// How sure the protocol facts are (reference sheet tags \[V\], \[D\], \[R\]).
     pub confidence: String,
     /// Where frames go.
     pub transport: TransportSpec,

@@ -28,7 +28,7 @@ pub enum Encoding {
     Hex,
 }
 
-/// Byte order of multi-byte binary values (undocumented by the controllers, §4 [R]).
+/// Byte order of multi-byte binary values (undocumented by the controllers, §4 \[R\]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ByteOrder {

@@ -7,7 +7,7 @@
 //! Units and signs: the g-loads are in g, the body rates in rad/s. Specific force in body axes
 //! (x forward, y right, z down): `f = g₀·(−g_axil, g_side, −g_nrml)`, so level flight
 //! (`g_nrml = 1`) reads `(0, 0, −9.81)`. The axial and side signs are reported by users, not
-//! verified against X-Plane here ([R] in the reference sheet): check that `f_x > 0` while
+//! verified against X-Plane here (\[R\] in the reference sheet): check that `f_x > 0` while
 //! accelerating on the take-off roll, and `f_y > 0` in a skid to the left (the ball right).
 
 use super::{DecodeError, LiveSample, plausible};

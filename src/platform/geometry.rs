@@ -32,3 +32,13 @@ pub struct Rig {
     /// Pilot's head, cab frame (m).
     pub pilot_head_m: Vector3<f64>,
 }
+
+impl Rig {
+    /// Largest distance of a top joint from the platform's centre (m).
+    pub fn top_joint_radius_m(&self) -> f64 {
+        self.top_joints_m
+            .iter()
+            .map(|p| p.norm())
+            .fold(0.0, f64::max)
+    }
+}

@@ -111,7 +111,7 @@ pub fn check(rig: &Rig, pose: &Pose) -> Result<[f64; 6], Violation> {
         return Err(Violation::NotFinite);
     }
     let r = pose.rotation();
-    check_with_rotation(rig, pose, &r)
+    check_with_rotation(rig, pose, &r, true)
 }
 
 /// [`check`], skipping the joint angles (they pass) when `pose` is within `joints` (a reach
@@ -126,45 +126,41 @@ fn check_near_neutral(
         return Err(Violation::NotFinite);
     }
     let trig = pose.trig();
-    let r = trig.rotation();
-    if !joints.contains_scaled(pose, 1.0) {
-        return check_with_rotation(rig, pose, &r).map(|l| (l, trig));
-    }
-    let legs = leg_vectors_with_rotation(rig, pose, &r);
-    let (min, max) = (
-        rig.leg_min_m + rig.leg_margin_m,
-        rig.leg_max_m - rig.leg_margin_m,
-    );
-    let mut lengths = [0.0; 6];
-    for (i, l) in legs.iter().enumerate() {
-        let len = l.norm();
-        if !(min..=max).contains(&len) {
-            return Err(Violation::LegLength(i, len));
-        }
-        lengths[i] = len;
-    }
-    Ok((lengths, trig))
+    let joint_angles = !joints.contains_scaled(pose, 1.0);
+    check_with_rotation(rig, pose, &trig.rotation(), joint_angles).map(|l| (l, trig))
 }
 
-/// [`check`] of a finite pose with its rotation `r` (`cab_from`… `pose.rotation()`).
+/// [`check`] of a finite pose with its rotation `r` (`pose.rotation()`); the joint angles
+/// only where `joint_angles` is set.
 fn check_with_rotation(
     rig: &Rig,
     pose: &Pose,
     r: &nalgebra::Matrix3<f64>,
+    joint_angles: bool,
 ) -> Result<[f64; 6], Violation> {
     let legs = leg_vectors_with_rotation(rig, pose, r);
     let (min, max) = (
         rig.leg_min_m + rig.leg_margin_m,
         rig.leg_max_m - rig.leg_margin_m,
     );
-    let cos_base_max = rig.base_joint_max_angle_rad.cos();
-    let sin_top_max = rig.top_joint_max_angle_rad.sin();
+    // The limits' cosine and sine, only where the angles are checked (a hot path skips them).
+    let (cos_base_max, sin_top_max) = if joint_angles {
+        (
+            rig.base_joint_max_angle_rad.cos(),
+            rig.top_joint_max_angle_rad.sin(),
+        )
+    } else {
+        (f64::NAN, f64::NAN)
+    };
     let mut lengths = [0.0; 6];
     for (i, l) in legs.iter().enumerate() {
         let len = l.norm();
         lengths[i] = len;
         if !(min..=max).contains(&len) {
             return Err(Violation::LegLength(i, len));
+        }
+        if !joint_angles {
+            continue;
         }
         // Base frame z is down; the leg points up from the base joint (negative z).
         let cos_from_vertical = -l.z / len;
@@ -480,21 +476,13 @@ const VELOCITY_TIME_S: f64 = 0.005;
 /// `τ_p = 4 τ_v` (the cascade is then critically damped, no chatter).
 const POSITION_TIME_S: f64 = 0.02;
 
-/// Largest distance of a top joint from the platform's centre (m).
-fn top_joint_radius_m(rig: &Rig) -> f64 {
-    rig.top_joints_m
-        .iter()
-        .map(|p| p.norm())
-        .fold(0.0, f64::max)
-}
-
 impl MotionBounds {
     /// Bounds for `rig`: translation at most the leg speed limit (a pure translation moves no
     /// leg faster than itself), rotation at most that over the largest top-joint radius (no
     /// joint faster than the limit); 1 m/s and 2 rad/s without a limit; acceleration
     /// [`ACCEL_BOUND`] to land, [`CATCH_UP_ACCEL`] to close a gap.
     pub fn for_rig(rig: &Rig) -> MotionBounds {
-        let radius = top_joint_radius_m(rig).max(0.1);
+        let radius = rig.top_joint_radius_m().max(0.1);
         let (v, w) = match rig.leg_max_speed_mps {
             Some(v) if v.is_finite() && v > 0.0 => (SPEED_FACTOR * v, SPEED_FACTOR * v / radius),
             _ => (1.0, 2.0),
@@ -555,7 +543,7 @@ impl WorkspaceLimiter {
             last_gauge: stage_gauge(rig, &start),
             gauge_rate: [0.0; 2],
             bounds: MotionBounds::for_rig(rig),
-            top_radius_m: top_joint_radius_m(rig),
+            top_radius_m: rig.top_joint_radius_m(),
             knee_reach: NeutralReach::for_level(rig, 1.0 - LN_CONSTRAINT_COUNT / SHARPNESS),
             joints_reach: NeutralReach::for_level(rig, 1.0),
             dt_s,
@@ -780,13 +768,9 @@ mod tests {
     /// computes, on random poses from far inside to far outside, for every variant.
     #[test]
     fn near_neutral_shortcuts_agree_with_the_full_tests() {
-        let mut seed = 11u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let mut next = || rng.random_range(-1.0..1.0);
         let rigs = rig_variants();
         for (i, r) in rigs.iter().enumerate() {
             assert!(

@@ -38,11 +38,7 @@ impl NeutralReach {
     /// [`super::limits`]) is at most `level` (less a round-off allowance); 0 when neutral
     /// itself is not (the test then never passes).
     pub fn for_level(rig: &Rig, level: f64) -> NeutralReach {
-        let top_radius_m = rig
-            .top_joints_m
-            .iter()
-            .map(|p| p.norm())
-            .fold(0.0, f64::max);
+        let top_radius_m = rig.top_joint_radius_m();
         let level = level - ROUND_OFF;
         let within = |delta: f64| worst_constraint(rig, top_radius_m, delta) <= level;
         let reach_m = if top_radius_m > 0.0 && within(0.0) {
@@ -129,13 +125,9 @@ mod tests {
         let level = 0.5;
         let reach = NeutralReach::for_level(&rig, level);
         assert!(reach.reach_m > 0.005, "{reach:?}");
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let mut next = || rng.random_range(-1.0..1.0);
         let mut worst_seen = 0.0f64;
         for _ in 0..20_000 {
             let dir = Pose::from_array(std::array::from_fn(|_| next()));

@@ -173,12 +173,65 @@ fn keyboard_manoeuvre_limited_without_the_old_spikes() {
     );
 }
 
+/// What the limiter's soft saturation and braking achieve today on the keyboard manoeuvre,
+/// for every algorithm and every published tuned preset: the last resort (scaling toward the
+/// last pose) never acts, and the largest felt-force step over one log step stays below
+/// 4 m/s² in x and y and 5 m/s² in z. The limiter of the previous release (knee target on the
+/// boundary, sharper corners) failed both: 9.2 / 6.7 m/s² in x / y for `classical`, 5.4 / 6.6
+/// in x / z for `deadzone`, and 663, 873 and 1656 last-resort steps for `classical-3rd`,
+/// `deadzone` and `tuned-classical`.
+#[test]
+fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
+    let rig = Rig::load("default").unwrap();
+    let dt = 1.0 / SIM_HZ;
+    let presets = [
+        "docs/presets/tuned-classical.toml",
+        "docs/presets/tuned-optimal.toml",
+        "docs/presets/tuned-mpc.toml",
+    ];
+    let mut failures = Vec::new();
+    for name in ALGORITHMS.iter().chain(&presets) {
+        let rows = fly_all(name);
+        // The pipeline's limiter, replayed standalone on the same commands, for its counters.
+        let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, dt);
+        assert_eq!(limiter.reset(&rig, &rows[0].command).pose, rows[0].pose);
+        for r in &rows[1..] {
+            assert_eq!(
+                limiter.apply(&rig, &r.command).pose,
+                r.pose,
+                "{name} at {} s",
+                r.t_s
+            );
+        }
+        let now: Vec<[f64; 3]> = rows
+            .iter()
+            .map(|r| r.felt.specific_force_mps2.into())
+            .collect();
+        let step = largest_log_step(&now);
+        eprintln!(
+            "{name:36} last-resort steps {:4} | largest felt step per 10 ms {step:.3?} m/s²",
+            limiter.hard_steps
+        );
+        if limiter.hard_steps > 0 {
+            failures.push(format!("{name}: {} last-resort steps", limiter.hard_steps));
+        }
+        for (axis, bound) in [4.0, 4.0, 5.0].into_iter().enumerate() {
+            if step[axis] > bound {
+                failures.push(format!("{name} axis {axis}: {:.3} m/s²", step[axis]));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
 /// The issue's Done-when taken literally: no felt-force step over one log step larger than
 /// the aircraft's own largest, for any algorithm. Not met today (see the report of issue
 /// 11's limiter work): the unlimited commands of every algorithm already exceed the aircraft's
 /// f_y step (tilt coordination and the head's lever arm), and the classical family's commands
 /// race into the workspace boundary (heave at up to 0.84 m/s, beyond the 0.5 m/s leg speed)
-/// faster than a limiter without look-ahead can brake gently. Run with `--ignored`.
+/// faster than a limiter without look-ahead can brake gently: what is left is 2.3–3.6 m/s²
+/// where the band brakes them and one-step kinks where the leg-speed saturation makes a DOF
+/// fall behind its target (see the test above). Run with `--ignored`.
 #[test]
 #[ignore = "Done-when of issue 11 not met yet: see the doc comment"]
 fn no_felt_force_step_larger_than_the_aircrafts() {

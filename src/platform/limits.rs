@@ -23,16 +23,18 @@
 //!    `ρ(c) = 1/s*` with `s*` the first scale where `U(s*·c) = 1` (by bisection): `ρ < 1`
 //!    inside the smooth workspace, `ρ = 1` on its boundary. The target is
 //!    `r = c·σ_w(ρ)/ρ` with the band `w` and the knee `1 − w`:
-//!    `σ_w(ρ) = ρ` for `ρ ≤ 1 − w`, `σ_w(ρ) = (1 − w) + w·tanh((ρ − 1 + w)/w)` beyond:
-//!    the identity inside the knee, `C²` at the knee (`tanh″(0) = 0`, so the felt force is
-//!    continuous there), and `σ ≤ 1` (1 only where `tanh` rounds to 1), so `U(r) ≤ 1` and
-//!    every check passes for any command however far out. `σ′ ≤ 1`: the target never moves
+//!    `σ_w(ρ) = ρ` for `ρ ≤ 1 − w`, `σ_w(ρ) = (1 − w) + (w − ε)·tanh((ρ − 1 + w)/(w − ε))`
+//!    beyond, `ε` = [`SATURATION_GAP`]: the identity inside the knee, `C²` at the knee
+//!    (`tanh″(0) = 0`, so the felt force is continuous there), and `σ < 1 − ε`, so `U(r) < 1`
+//!    and every check passes for any command however far out, with room for stage 2's small
+//!    lag behind a target that slides along the boundary (with `ε = 0` the target sat on the
+//!    boundary and that lag made the last resort act). `σ′ ≤ 1`: the target never moves
 //!    faster than the command. The band widens with how fast the gauge grows, so a command
 //!    racing outward is braked over more of the stroke:
 //!    `w = w_min + (w_max − w_min)·tanh(u²/(2 a_ρ (w_max − w_min)))` with `u` the gauge's
 //!    rate `dρ/dt` (1/s) through two cascaded first-order low-passes of [`RATE_TIME_S`] each,
 //!    negative values counted as 0 ([`BAND_MIN`] 0.15, so the knee [`KNEE`] is 0.85 for a
-//!    slow command; [`BAND_MAX`] 0.6; [`BAND_BRAKE`] `a_ρ` = 20 /s²).
+//!    slow command; [`BAND_MAX`] 0.7; [`BAND_BRAKE`] `a_ρ` = 10 /s²; 20 ms filters).
 //! 2. **Bounded velocity and acceleration per DOF** (state: the last pose and its velocity
 //!    `v = (qₖ − qₖ₋₁)/Δt`). When landing on the target this step needs at most the
 //!    [`MotionBounds`] (`|(r − q)/Δt| ≤ V`, `|((r − q)/Δt − v)/Δt| ≤ A`, `A` =
@@ -228,14 +230,14 @@ pub const KNEE: f64 = 1.0 - BAND_MIN;
 pub const BAND_MIN: f64 = 0.15;
 
 /// Widest band of the soft saturation (gauge units): the knee never moves below `1 − w_max`.
-pub const BAND_MAX: f64 = 0.6;
+pub const BAND_MAX: f64 = 0.7;
 
 /// Gauge deceleration the band is sized for (1/s²): `w = w_min + u²/(2 a_ρ)` for a gauge
 /// growing at `u` (1/s), saturated smoothly at `w_max`.
-pub const BAND_BRAKE: f64 = 20.0;
+pub const BAND_BRAKE: f64 = 10.0;
 
 /// Time constant of each of the two cascaded low-pass filters on the gauge's growth rate (s).
-pub const RATE_TIME_S: f64 = 0.05;
+pub const RATE_TIME_S: f64 = 0.02;
 
 /// Band width `w(u) = w_min + (w_max − w_min)·tanh(u²/(2 a_ρ (w_max − w_min)))` for a
 /// filtered gauge growth rate `u` (1/s): about `w_min + u²/(2 a_ρ)`, the distance in which
@@ -245,9 +247,15 @@ pub fn band(rate_per_s: f64) -> f64 {
     BAND_MIN + span * (rate_per_s * rate_per_s / (2.0 * BAND_BRAKE * span)).tanh()
 }
 
-/// Sharpness `β` of the log-sum-exp workspace usage (1/unit of normalised constraint). At
-/// neutral the usage exceeds the largest constraint by at most `ln 24 / β` ≈ 0.08.
-pub const SHARPNESS: f64 = 40.0;
+/// Sharpness `β` of the log-sum-exp workspace usage (1/unit of normalised constraint). The
+/// usage exceeds the largest constraint by at most `ln 24 / β` ≈ 0.16, and where two
+/// constraints meet it rounds the corner over about `1/β` of each: a target pushed along a
+/// corner turns with it, and the sharper the corner the harder (β = 40 gave one-step felt
+/// bumps of 9 m/s² in `keyboard-dive-turn`, 20 gives 2.6).
+pub const SHARPNESS: f64 = 20.0;
+
+/// Gap `ε` (gauge units) the soft saturation keeps from the boundary: `σ < 1 − ε`.
+pub const SATURATION_GAP: f64 = 0.02;
 
 /// Most evaluations of the gauge's root finding (it stops at a bracket of 2⁻⁴⁰ relative,
 /// usually within a dozen).
@@ -390,13 +398,15 @@ pub fn gauge(rig: &Rig, c: &Pose) -> f64 {
 }
 
 /// The soft saturation `σ(ρ)` for the band `w`: identity to the knee `1 − w`,
-/// `(1 − w) + w·tanh((ρ − 1 + w)/w)` beyond; `C²`, increasing, at most 1.
+/// `(1 − w) + (w − ε)·tanh((ρ − 1 + w)/(w − ε))` beyond (`ε` = [`SATURATION_GAP`]); `C²`,
+/// increasing, below `1 − ε`.
 pub fn saturation(rho: f64, width: f64) -> f64 {
     let knee = 1.0 - width;
+    let reach = width - SATURATION_GAP;
     if rho <= knee {
         rho
     } else {
-        knee + width * ((rho - knee) / width).tanh()
+        knee + reach * ((rho - knee) / reach).tanh()
     }
 }
 
@@ -785,8 +795,8 @@ mod tests {
             let low = 1.0 - BAND_MAX;
             let (mut fast_checks, mut fast_gauges) = (0, 0);
             for k in 0..20_000 {
-                // Sizes from 1 mm / 1 mrad to 0.3 m / 0.3 rad.
-                let size = 10f64.powf(-3.0 + 2.5 * (k % 100) as f64 / 100.0);
+                // Sizes from 0.1 mm / 0.1 mrad to 0.3 m / 0.3 rad.
+                let size = 10f64.powf(-4.0 + 3.5 * (k % 100) as f64 / 100.0);
                 let pose = Pose::from_array(std::array::from_fn(|_| size * next()));
                 let full = check(&rig, &pose);
                 assert_eq!(
@@ -823,7 +833,7 @@ mod tests {
                 / (h * h);
             assert!((d1 - 1.0).abs() < 1e-3, "{d1}");
             assert!(d2.abs() < 1e-2, "{d2}");
-            assert!(saturation(1e6, w) <= 1.0 && saturation(1.0, w) < 1.0);
+            assert!(saturation(1e6, w) <= 1.0 - SATURATION_GAP && saturation(1.0, w) < 1.0);
         }
         assert!(band(0.0) == BAND_MIN && band(1e3) <= BAND_MAX);
     }

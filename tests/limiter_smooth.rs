@@ -176,10 +176,11 @@ fn keyboard_manoeuvre_limited_without_the_old_spikes() {
 /// What the limiter's soft saturation and braking achieve today on the keyboard manoeuvre,
 /// for every algorithm and every published tuned preset: the last resort (scaling toward the
 /// last pose) never acts, and the largest felt-force step over one log step stays below
-/// 4 m/s² in x and y and 5 m/s² in z. The limiter of the previous release (knee target on the
-/// boundary, sharper corners) failed both: 9.2 / 6.7 m/s² in x / y for `classical`, 5.4 / 6.6
-/// in x / z for `deadzone`, and 663, 873 and 1656 last-resort steps for `classical-3rd`,
-/// `deadzone` and `tuned-classical`.
+/// 4 m/s² in x and y and 3 m/s² in z. The limiter of the previous release (knee target on the
+/// boundary, sharper corners, catch-up on the gap to the new target) failed both: 9.2 / 6.7
+/// m/s² in x / y for `classical`, 5.4 / 6.6 in x / z for `deadzone`, 5.7 in z for
+/// `classical-3rd`, and 663, 873 and 1656 last-resort steps for `classical-3rd`, `deadzone`
+/// and `tuned-classical`.
 #[test]
 fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
     let rig = Rig::load("default").unwrap();
@@ -215,7 +216,7 @@ fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
         if limiter.hard_steps > 0 {
             failures.push(format!("{name}: {} last-resort steps", limiter.hard_steps));
         }
-        for (axis, bound) in [4.0, 4.0, 5.0].into_iter().enumerate() {
+        for (axis, bound) in [4.0, 4.0, 3.0].into_iter().enumerate() {
             if step[axis] > bound {
                 failures.push(format!("{name} axis {axis}: {:.3} m/s²", step[axis]));
             }
@@ -229,9 +230,8 @@ fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
 /// 11's limiter work): the unlimited commands of every algorithm already exceed the aircraft's
 /// f_y step (tilt coordination and the head's lever arm), and the classical family's commands
 /// race into the workspace boundary (heave at up to 0.84 m/s, beyond the 0.5 m/s leg speed)
-/// faster than a limiter without look-ahead can brake gently: what is left is 2.3–3.6 m/s²
-/// where the band brakes them and one-step kinks where the leg-speed saturation makes a DOF
-/// fall behind its target (see the test above). Run with `--ignored`.
+/// faster than a limiter without look-ahead can brake gently: 2.4–3.5 m/s² are left where
+/// the band brakes them (see the test above). Run with `--ignored`.
 #[test]
 #[ignore = "Done-when of issue 11 not met yet: see the doc comment"]
 fn no_felt_force_step_larger_than_the_aircrafts() {

@@ -41,8 +41,9 @@
 //!    [`ACCEL_BOUND`] 30 m/s² or rad/s², `V` the leg speed limit, over the top-joint radius
 //!    for rotations) the pose is the target exactly. Otherwise (a command that jumps, a
 //!    non-finite one that is held, a gap left by the leg-speed limit) each DOF closes the
-//!    gap `e = r − q` with `v_des = ṙ + sign(e)·min(√(A_c·|e|), |e|/τ_p)` (`ṙ` the target's
-//!    velocity, `A_c` = [`CATCH_UP_ACCEL`] 3 m/s², the braking parabola far out and a linear
+//!    lag `e = rₖ₋₁ − q` behind the target's last position (the gap left after a step at the
+//!    target's own velocity) with `v_des = ṙ + sign(e)·min(√(A_c·|e|), |e|/τ_p)` (`ṙ` the
+//!    target's velocity, `A_c` = [`CATCH_UP_ACCEL`] 3 m/s², the braking parabola far out and a linear
 //!    law of `τ_p` = 20 ms near the target, so it does not chatter), `v_des` clamped to
 //!    `±V`, the acceleration `(v_des − v)/max(Δt, τ_v)` (`τ_v` = 5 ms) clamped to `±A`.
 //!    A DOF that was closing a gap lands again only when that step's acceleration is within
@@ -657,9 +658,13 @@ impl WorkspaceLimiter {
             if v1.abs() <= vb[i] && landing {
                 return r[i];
             }
+            // The gap left after a step at the target's own velocity: the lag behind the
+            // target's last position (the whole gap r − q counted the target's step twice,
+            // so a pose a hair behind it sped up to 1 + Δt/τ_p times its velocity, a kink).
+            let lag = r_prev[i] - q[i];
             let ac = self.bounds.catch_up_accel[i];
-            let closing = (ac * e.abs()).sqrt().min(e.abs() / POSITION_TIME_S);
-            let v_des = (r_dot + e.signum() * closing).clamp(-vb[i], vb[i]);
+            let closing = (ac * lag.abs()).sqrt().min(lag.abs() / POSITION_TIME_S);
+            let v_des = (r_dot + lag.signum() * closing).clamp(-vb[i], vb[i]);
             let a = ((v_des - v) / h.max(VELOCITY_TIME_S)).clamp(-ab[i], ab[i]);
             q[i] + (v + a * h) * h
         });
@@ -868,5 +873,32 @@ mod tests {
             let s = soft_saturate(&rig, &c);
             assert!(usage(&rig, &s) < 1.0 && check(&rig, &s).is_ok(), "{s:?}");
         }
+    }
+
+    /// A DOF a hair (1 µm) behind a target that moves at a steady 0.3 m/s closes that lag
+    /// gently. The catch-up law once measured the gap to the new target, which counts the
+    /// target's step (0.3 mm) twice, and accelerated at 3 m/s² for that one step.
+    #[test]
+    fn a_hair_behind_a_moving_target_follows_without_a_kink() {
+        let rig = Rig::load("default").unwrap();
+        let h = 0.001;
+        let speed = 0.3;
+        let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, h);
+        limiter.reset(&rig, &Pose::NEUTRAL);
+        let lag = 1e-6;
+        limiter.velocity[0] = speed;
+        limiter.target_velocity[0] = speed;
+        limiter.last_target = Pose {
+            x_m: lag,
+            ..Pose::NEUTRAL
+        };
+        let target = Pose {
+            x_m: lag + speed * h,
+            ..Pose::NEUTRAL
+        };
+        let next = limiter.track(&rig, &target);
+        let accel = (next.x_m / h - speed) / h;
+        assert!(next.x_m < target.x_m, "it does not land in one step here");
+        assert!(accel.abs() < LANDING_ACCEL, "{accel} m/s²");
     }
 }

@@ -252,7 +252,7 @@ pub fn band(rate_per_s: f64) -> f64 {
 /// usage exceeds the largest constraint by at most `ln 24 / β` ≈ 0.16, and where two
 /// constraints meet it rounds the corner over about `1/β` of each: a target pushed along a
 /// corner turns with it, and the sharper the corner the harder (β = 40 gave one-step felt
-/// bumps of 9 m/s² in `keyboard-dive-turn`, 20 gives 2.6).
+/// bumps of 9 m/s² in `keyboard-dive-turn`, 20 about 2.5).
 pub const SHARPNESS: f64 = 20.0;
 
 /// Gap `ε` (gauge units) the soft saturation keeps from the boundary: `σ < 1 − ε`.

@@ -21,7 +21,10 @@
 //!    at least the largest `gⱼ`, so `U ≤ 1` implies every check passes, and unlike that
 //!    maximum it has no kinks where the binding constraint changes. The command's gauge is
 //!    `ρ(c) = 1/s*` with `s*` the first scale where `U(s*·c) = 1` (by bisection): `ρ < 1`
-//!    inside the smooth workspace, `ρ = 1` on its boundary. The target is
+//!    inside the smooth workspace, `ρ = 1` on its boundary; the ray is cut where its largest
+//!    angle reaches [`ANGLE_REACH_RAD`] (π/2), that end counted as outside, since the
+//!    constraints are trigonometric and a ray scaled far enough wraps round to poses that
+//!    pass (a roll of 2π is neutral). The target is
 //!    `r = c·σ_w(ρ)/ρ` with the band `w` and the knee `1 − w`:
 //!    `σ_w(ρ) = ρ` for `ρ ≤ 1 − w`, `σ_w(ρ) = (1 − w) + (w − ε)·tanh((ρ − 1 + w)/(w − ε))`
 //!    beyond, `ε` = [`SATURATION_GAP`]: the identity inside the knee, `C²` at the knee
@@ -48,12 +51,16 @@
 //!    `±V`, the acceleration `(v_des − v)/max(Δt, τ_v)` (`τ_v` = 5 ms) clamped to `±A`.
 //!    A DOF that was closing a gap lands again only when that step's acceleration is within
 //!    [`LANDING_ACCEL`] 0.1 m/s² of the target's own (landing at `A` was a one-step felt
-//!    spike of up to 30 m/s²). Then the leg speed, smoothly: with `s` the fastest leg's speed over
+//!    spike of up to 30 m/s²), and within `A` (a target that itself jumps is not followed).
+//!    Then the leg speed, smoothly: with `s` the fastest leg's speed over
 //!    `leg_max_speed_mps` for the step, the step is scaled by `σ(s)/s` (the saturation of
 //!    stage 1 with the knee [`SPEED_KNEE`] 0.85), so legs below 85 % of their limit are
 //!    untouched and the others slow toward it without the velocity jump that clipping at
 //!    the limit made. A step that still moves a leg too fast (the legs are not linear in
-//!    the pose) is shortened along its own direction to the limit.
+//!    the pose) is shortened along its own direction to the limit. The leg-speed limit is
+//!    the rig's own and takes precedence: scaling the whole step can brake one DOF harder
+//!    than `A` (measured up to 2.95 `A` for a hostile jump out and back at 0.1 ms steps;
+//!    it acts only where a leg moves at 85 % of its limit or more).
 //! 3. **Hard guarantee**: the pose let through must pass [`check`] and the leg speed limit.
 //!    Should stages 1–2 ever propose one that does not (the tracked path from the last pose
 //!    to the target can leave a non-convex workspace), the old law acts as a last resort:
@@ -258,6 +265,9 @@ pub const SHARPNESS: f64 = 20.0;
 /// Gap `ε` (gauge units) the soft saturation keeps from the boundary: `σ < 1 − ε`.
 pub const SATURATION_GAP: f64 = 0.02;
 
+/// `U − 1` taken at the end of a ray cut at [`ANGLE_REACH_RAD`] where `U` is below 1 there.
+const CUT_END_EXCESS: f64 = 1e-3;
+
 /// Most evaluations of the gauge's root finding (it stops at a bracket of 2⁻⁴⁰ relative,
 /// usually within a dozen).
 const GAUGE_STEPS: usize = 60;
@@ -344,22 +354,42 @@ const LN_CONSTRAINT_COUNT: f64 = 3.178_053_830_347_945_6;
 /// `ρ_min`, which only matters when the look-ahead gauge is far larger.
 const GAUGE_MIN: f64 = 0.25;
 
-/// Whether `c` is inside `knee` (`U(c/knee) < 1`, so `ρ(c) < knee` when `U` grows along rays).
+/// Largest angle (rad) along a command's ray that stage 1's gauge looks at: the
+/// constraints are trigonometric, so a ray scaled far enough wraps round (a roll of 2π is
+/// neutral again) and would look feasible; no Stewart platform tilts a quarter turn, so
+/// the ray is cut at π/2 and its end counted as outside.
+pub const ANGLE_REACH_RAD: f64 = std::f64::consts::FRAC_PI_2;
+
+/// The largest |angle| of a pose (rad).
+fn largest_angle(c: &Pose) -> f64 {
+    c.roll_rad.abs().max(c.pitch_rad.abs()).max(c.yaw_rad.abs())
+}
+
+/// Whether `c` is inside `knee` (`U(c/knee) < 1`, so `ρ(c) < knee` when `U` grows along
+/// rays); never when `c/knee` turns beyond [`ANGLE_REACH_RAD`].
 fn inside_knee(rig: &Rig, c: &Pose, knee: f64) -> bool {
-    usage_below_one(rig, &Pose::lerp(Pose::NEUTRAL, *c, 1.0 / knee))
+    largest_angle(c) <= ANGLE_REACH_RAD * knee
+        && usage_below_one(rig, &Pose::lerp(Pose::NEUTRAL, *c, 1.0 / knee))
 }
 
 /// The gauge `ρ(c) = 1/s*`, `U(s*·c) = 1`, on `[0, 1/ρ_min]`: at least `GAUGE_MIN`;
 /// infinite when even neutral has `U ≥ 1` (a rig with no smooth workspace). The root is
 /// bracketed and found by the Illinois variant of false position (superlinear, about a
 /// dozen evaluations of `U` where bisection took 50), to a bracket of 2⁻⁴⁰ relative, and
-/// the feasible end of the bracket is returned, so `U(c/ρ) < 1` as before.
+/// the feasible end of the bracket is returned, so `U(c/ρ) < 1` as before. The ray ends
+/// where its largest angle reaches [`ANGLE_REACH_RAD`], that end counted as outside, so the
+/// gauge is at least `max|angle|/ANGLE_REACH_RAD` (no command aliases through 2π).
 pub fn gauge(rig: &Rig, c: &Pose) -> f64 {
-    let hi0 = 1.0 / GAUGE_MIN;
+    let hi0 = (1.0 / GAUGE_MIN).min(ANGLE_REACH_RAD / largest_angle(c));
+    let cut = hi0 < 1.0 / GAUGE_MIN;
     let f = |s: f64| usage(rig, &Pose::lerp(Pose::NEUTRAL, *c, s)) - 1.0;
-    let f_hi = f(hi0);
+    let mut f_hi = f(hi0);
     if f_hi < 0.0 {
-        return GAUGE_MIN;
+        if !cut {
+            return GAUGE_MIN;
+        }
+        // The end of a cut ray counts as outside: a small positive value for the secant.
+        f_hi = CUT_END_EXCESS;
     }
     let f_lo = f(0.0);
     if f_lo >= 0.0 {
@@ -568,6 +598,11 @@ impl WorkspaceLimiter {
         self.bounds
     }
 
+    /// The last target (stage 1's output, relative to neutral).
+    pub fn last_target(&self) -> Pose {
+        self.last_target
+    }
+
     /// Reset to a pose without counting (start of a run): at rest there, or at its soft
     /// saturation (stage 1) when the pose is beyond the knee. No speed or acceleration bound
     /// applies: the run starts at rest in this pose.
@@ -649,12 +684,12 @@ impl WorkspaceLimiter {
             let v1 = e / h;
             let r_dot = (r[i] - r_prev[i]) / h;
             // A DOF that was closing a gap lands only when that step's acceleration is within
-            // LANDING_ACCEL of the target's own.
-            let landing = if q[i] == r_prev[i] {
-                ((v1 - v) / h).abs() <= ab[i]
-            } else {
-                ((v1 - v) / h - (r_dot - self.target_velocity[i]) / h).abs() <= LANDING_ACCEL
-            };
+            // LANDING_ACCEL of the target's own, and never beyond the bound (the target's
+            // own may be a jump).
+            let landing = ((v1 - v) / h).abs() <= ab[i]
+                && (q[i] == r_prev[i]
+                    || ((v1 - v) / h - (r_dot - self.target_velocity[i]) / h).abs()
+                        <= LANDING_ACCEL);
             if v1.abs() <= vb[i] && landing {
                 return r[i];
             }
@@ -900,5 +935,81 @@ mod tests {
         let accel = (next.x_m / h - speed) / h;
         assert!(next.x_m < target.x_m, "it does not land in one step here");
         assert!(accel.abs() < LANDING_ACCEL, "{accel} m/s²");
+    }
+
+    /// A DOF catching up with a jumped command, whose command then jumps again just as it
+    /// would land (0.9 of the speed bound against its velocity): it must not land on that
+    /// target at whatever acceleration the target's own jump needs (−450 m/s² measured for
+    /// x, when the landing rule compared only with the target's acceleration).
+    #[test]
+    fn landing_after_a_catch_up_stays_within_the_acceleration_bound() {
+        let rig = Rig::load("default").unwrap();
+        for dt in [1e-4, 1e-3, 2.5e-3, 0.01, 0.02] {
+            for axis in 0..6 {
+                let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, dt);
+                let bounds = limiter.bounds();
+                let mut held = [0.0; 6];
+                held[axis] = if axis < 3 { 0.03 } else { 0.05 };
+                let mut command = Pose::from_array(held);
+                let mut moved = false;
+                let (mut q1, mut q2) = ([0.0; 6], [0.0; 6]);
+                for k in 0..(1.5 / dt) as usize {
+                    let lands =
+                        limiter.clone().apply(&rig, &command).pose.to_array()[axis] == held[axis];
+                    if !moved && lands && q1[axis] != held[axis] {
+                        let mut jumped = held;
+                        jumped[axis] = q1[axis] - 0.9 * bounds.speed[axis] * dt;
+                        command = Pose::from_array(jumped);
+                        moved = true;
+                    }
+                    let q = limiter.apply(&rig, &command).pose.to_array();
+                    let accel = (q[axis] - 2.0 * q1[axis] + q2[axis]) / (dt * dt);
+                    assert!(
+                        k < 1 || accel.abs() <= bounds.accel[axis] * (1.0 + 1e-9),
+                        "dt {dt} axis {axis} step {k}: {accel}"
+                    );
+                    (q2, q1) = (q1, q);
+                }
+                assert!(moved, "dt {dt} axis {axis}: the catch-up never landed");
+                assert_eq!(limiter.hard_steps, 0);
+            }
+        }
+    }
+
+    /// Rotations so large that a multiple of them wraps round near 2πk (a roll of 4.787
+    /// rad at a quarter is 1.2 rad, at four times 19.1 ≡ 0.26 rad) once looked inside the
+    /// workspace to stage 1's gauge and knee test: the target must be inside for every
+    /// command, and the gauge at least the angle over the ray's reach.
+    #[test]
+    fn rotations_that_wrap_round_are_gauged_outside() {
+        use rand::{Rng, SeedableRng};
+        let rig = Rig::load("default").unwrap();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(12);
+        let mut commands = vec![
+            Pose {
+                roll_rad: 4.787,
+                ..Pose::NEUTRAL
+            },
+            Pose {
+                yaw_rad: -5.566,
+                ..Pose::NEUTRAL
+            },
+            Pose {
+                roll_rad: std::f64::consts::TAU,
+                ..Pose::NEUTRAL
+            },
+        ];
+        for _ in 0..300 {
+            let mut v = [0.0; 6];
+            v[rng.random_range(3..6)] = rng.random_range(-7.0..7.0);
+            commands.push(Pose::from_array(v));
+        }
+        for c in commands {
+            let target = soft_saturate(&rig, &c);
+            assert!(usage(&rig, &target) < 1.0, "{c:?} -> {target:?}");
+            assert!(check(&rig, &target).is_ok(), "{c:?} -> {target:?}");
+            let rho = gauge(&rig, &c);
+            assert!(rho >= largest_angle(&c) / ANGLE_REACH_RAD, "{c:?}: {rho}");
+        }
     }
 }

@@ -1121,8 +1121,9 @@ fn soft_saturation_keeps_any_command_inside() {
 /// bound (10 to 29 m/s² or rad/s²) up to a constant speed within the per-DOF bound, so the
 /// legs need more than their limit and the step is scaled; single jumps; a jump out and
 /// back. Asserts that the only steps beyond the per-DOF acceleration bound are those where
-/// the leg-speed saturation acts, and reports their worst share of the bound (2.95 measured
-/// for the out-and-back jump at 0.1 ms steps) and the first such sequence.
+/// the leg-speed saturation acts, and reports their worst share of the bound and the first
+/// such sequence; here none may (the out-and-back jump at 0.1 ms steps braked at 2.95 times
+/// the bound when the leg-speed stage scaled the whole step toward the last pose).
 #[test]
 fn leg_speed_saturation_is_the_only_stage_beyond_the_acceleration_bound() {
     let rig = Rig::load("default").unwrap();
@@ -1211,4 +1212,8 @@ fn leg_speed_saturation_is_the_only_stage_beyond_the_acceleration_bound() {
     eprintln!("   first sequence beyond the bound: {repro:?}");
     stats.assert_hard_guarantees("leg-speed ramps");
     stats.assert_motion_bounds("leg-speed ramps");
+    assert_eq!(
+        stats.accel_over_leg_stage, 0,
+        "leg-speed ramps: the leg-speed stage braked a DOF beyond its bound"
+    );
 }

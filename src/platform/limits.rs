@@ -57,10 +57,14 @@
 //!    stage 1 with the knee [`SPEED_KNEE`] 0.85), so legs below 85 % of their limit are
 //!    untouched and the others slow toward it without the velocity jump that clipping at
 //!    the limit made. A step that still moves a leg too fast (the legs are not linear in
-//!    the pose) is shortened along its own direction to the limit. The leg-speed limit is
-//!    the rig's own and takes precedence: scaling the whole step can brake one DOF harder
-//!    than `A` (measured up to 2.95 `A` for a hostile jump out and back at 0.1 ms steps;
-//!    it acts only where a leg moves at 85 % of its limit or more).
+//!    the pose) is shortened to the limit. Scaling the whole step would change every DOF's
+//!    velocity by the same share, for a fast DOF a harder brake than `A` (up to 2.95 `A`
+//!    measured for a hostile jump out and back at 0.1 ms steps), so each DOF's scaled step
+//!    is clamped to within `A·Δt²` of its coasting step `v·Δt`, and the shortening goes
+//!    from the coasting step toward the proposal (toward the last pose only where coasting
+//!    itself moves a leg too fast). The legs' limit is the rig's own and takes precedence
+//!    there: in `tests/limiter_hostile.rs`, 26 of 969,600 hostile steps exceed `A`, by at
+//!    most 11 % (52,068, by up to 2.95 `A`, before the clamp).
 //! 3. **Hard guarantee**: the pose let through must pass [`check`] and the leg speed limit.
 //!    Should stages 1–2 ever propose one that does not (the tracked path from the last pose
 //!    to the target can leave a non-convex workspace), the old law acts as a last resort:
@@ -728,9 +732,39 @@ impl WorkspaceLimiter {
             / (h * limit);
         let scale = soft_scale(share, 1.0 - SPEED_KNEE);
         if scale >= 1.0 {
-            proposed
+            return proposed;
+        }
+        // Scaling the whole step changes every DOF's velocity by the same share, which for
+        // a fast DOF can be a harder brake than the bound: each DOF's step is kept within
+        // `A·Δt²` of its coasting step `v·Δt` (a continuous clamp; the legs' hard limit is
+        // kept by `apply` should it leave one too fast).
+        let scaled = Pose::lerp(self.last, proposed, scale).to_array();
+        Pose::from_array(std::array::from_fn(|i| {
+            let coast = q[i] + self.velocity[i] * h;
+            scaled[i].clamp(coast - ab[i] * h * h, coast + ab[i] * h * h)
+        }))
+    }
+
+    /// A step whose fastest leg moves `fastest` (m) shortened so that it moves about `m`
+    /// (leg lengths are nearly linear over one step): from the coasting step `v·Δt` toward
+    /// the proposal when coasting moves no leg that far (each DOF's acceleration then
+    /// shrinks with the step, and stays within its bound), else toward the last pose.
+    fn shorten_to_leg_limit(&self, rig: &Rig, proposed: &Pose, fastest: f64, m: f64) -> Pose {
+        let q = self.last.to_array();
+        let coast = Pose::from_array(std::array::from_fn(|i| q[i] + self.velocity[i] * self.dt_s));
+        let coast_fastest = super::kinematics::inverse(rig, &coast)
+            .iter()
+            .zip(&self.last_lengths)
+            .map(|(l, l0)| (l - l0).abs())
+            .fold(0.0, f64::max);
+        if coast_fastest < m && coast.is_finite() {
+            Pose::lerp(
+                coast,
+                *proposed,
+                (m - coast_fastest) / (fastest - coast_fastest),
+            )
         } else {
-            Pose::lerp(self.last, proposed, scale)
+            Pose::lerp(self.last, *proposed, m / fastest)
         }
     }
 
@@ -751,7 +785,7 @@ impl WorkspaceLimiter {
                 .map(|i| (l[i] - self.last_lengths[i]).abs())
                 .fold(0.0, f64::max);
             if fastest > m {
-                proposed = Pose::lerp(self.last, proposed, 0.999 * m / fastest);
+                proposed = self.shorten_to_leg_limit(rig, &proposed, fastest, 0.999 * m);
                 checked = check_near_neutral(rig, &proposed, &self.joints_reach);
             }
         }

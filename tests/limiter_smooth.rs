@@ -176,7 +176,8 @@ fn keyboard_manoeuvre_limited_without_the_old_spikes() {
 /// What the limiter's soft saturation and braking achieve today on the keyboard manoeuvre,
 /// for every algorithm and every published tuned preset: the last resort (scaling toward the
 /// last pose) never acts, and the largest felt-force step over one log step stays below
-/// 4 m/s² in x and y and 3 m/s² in z. The limiter of the previous release (knee target on the
+/// 3 m/s² on every axis (measured at most 2.53 / 1.75 / 2.58 in x / y / z; with the band
+/// at 0.7, `deadzone` had 3.51 in x). The limiter of the previous release (knee target on the
 /// boundary, sharper corners, catch-up on the gap to the new target) failed both: 9.2 / 6.7
 /// m/s² in x / y for `classical`, 5.4 / 6.6 in x / z for `deadzone`, 5.7 in z for
 /// `classical-3rd`, and 663, 873 and 1656 last-resort steps for `classical-3rd`, `deadzone`
@@ -216,7 +217,7 @@ fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
         if limiter.hard_steps > 0 {
             failures.push(format!("{name}: {} last-resort steps", limiter.hard_steps));
         }
-        for (axis, bound) in [4.0, 4.0, 3.0].into_iter().enumerate() {
+        for (axis, bound) in [3.0, 3.0, 3.0].into_iter().enumerate() {
             if step[axis] > bound {
                 failures.push(format!("{name} axis {axis}: {:.3} m/s²", step[axis]));
             }

@@ -37,7 +37,7 @@
 //!    `w = w_min + (w_max − w_min)·tanh(u²/(2 a_ρ (w_max − w_min)))` with `u` the gauge's
 //!    rate `dρ/dt` (1/s) through two cascaded first-order low-passes of [`RATE_TIME_S`] each,
 //!    negative values counted as 0 ([`BAND_MIN`] 0.15, so the knee [`KNEE`] is 0.85 for a
-//!    slow command; [`BAND_MAX`] 0.7; [`BAND_BRAKE`] `a_ρ` = 10 /s²; 20 ms filters).
+//!    slow command; [`BAND_MAX`] 0.8; [`BAND_BRAKE`] `a_ρ` = 10 /s²; 20 ms filters).
 //! 2. **Bounded velocity and acceleration per DOF** (state: the last pose and its velocity
 //!    `v = (qₖ − qₖ₋₁)/Δt`). When landing on the target this step needs at most the
 //!    [`MotionBounds`] (`|(r − q)/Δt| ≤ V`, `|((r − q)/Δt − v)/Δt| ≤ A`, `A` =
@@ -242,7 +242,7 @@ pub const KNEE: f64 = 1.0 - BAND_MIN;
 pub const BAND_MIN: f64 = 0.15;
 
 /// Widest band of the soft saturation (gauge units): the knee never moves below `1 − w_max`.
-pub const BAND_MAX: f64 = 0.7;
+pub const BAND_MAX: f64 = 0.8;
 
 /// Gauge deceleration the band is sized for (1/s²): `w = w_min + u²/(2 a_ρ)` for a gauge
 /// growing at `u` (1/s), saturated smoothly at `w_max`.
@@ -355,8 +355,9 @@ fn usage_below_one(rig: &Rig, pose: &Pose) -> bool {
 const LN_CONSTRAINT_COUNT: f64 = 3.178_053_830_347_945_6;
 
 /// Smallest gauge the bisection resolves: below it (`U(c/ρ_min) < 1`) the gauge is taken as
-/// `ρ_min`, which only matters when the look-ahead gauge is far larger.
-const GAUGE_MIN: f64 = 0.25;
+/// `ρ_min`. It is the lowest knee `1 − w_max`, the floor of stage 1's gauge: with a higher
+/// floor the stage-1 gauge would jump from the knee to it as a command crossed the knee.
+const GAUGE_MIN: f64 = 1.0 - BAND_MAX;
 
 /// Largest angle (rad) along a command's ray that stage 1's gauge looks at: the
 /// constraints are trigonometric, so a ray scaled far enough wraps round (a roll of 2π is

@@ -63,8 +63,9 @@
 //!    is clamped to within `A·Δt²` of its coasting step `v·Δt`, and the shortening goes
 //!    from the coasting step toward the proposal (toward the last pose only where coasting
 //!    itself moves a leg too fast). The legs' limit is the rig's own and takes precedence
-//!    there: in `tests/limiter_hostile.rs`, 26 of 969,600 hostile steps exceed `A`, by at
-//!    most 11 % (52,068, by up to 2.95 `A`, before the clamp).
+//!    there: in `tests/limiter_hostile.rs`, 27 of 969,600 hostile steps exceed `A`, by at
+//!    most 11 %, and 6 of the 242,400 of its motion-bound test, by at most 25 % (52,068 and
+//!    16,508, by up to 2.95 `A`, before the clamp).
 //! 3. **Hard guarantee**: the pose let through must pass [`check`] and the leg speed limit.
 //!    Should stages 1–2 ever propose one that does not (the tracked path from the last pose
 //!    to the target can leave a non-convex workspace), the old law acts as a last resort:

@@ -343,7 +343,7 @@ fn drive_inner(
     let mut hard_before = 0;
     let mut prev_leg_share = 0.0f64;
     for (k, step) in steps.iter().enumerate() {
-        let before = lim.clone();
+        let target_before = lim.last_target().to_array();
         let (out, command, is_reset) = match step {
             Step::Cmd(c) => (lim.apply(rig, c), *c, false),
             Step::Reset(p) => (lim.reset(rig, p), *p, true),
@@ -477,13 +477,10 @@ fn drive_inner(
                         }
                     } else {
                         stats.accel_over += 1;
-                        // The targets (stage 1's output) before and after this step, read
-                        // from the limiter's Debug form (diagnosis only).
-                        let (r_prev, r) = (
-                            before.last_target().to_array(),
-                            lim.last_target().to_array(),
-                        );
-                        let landed = q[i] == r[i] && q1[i] != r_prev[i];
+                        // The targets (stage 1's output) before and after this step
+                        // (diagnosis only: which stage made the violation).
+                        let r = lim.last_target().to_array();
+                        let landed = q[i] == r[i] && q1[i] != target_before[i];
                         let cause = if landed {
                             stats.accel_over_landing += 1;
                             1

@@ -741,10 +741,16 @@ impl WorkspaceLimiter {
         // `A·Δt²` of its coasting step `v·Δt` (a continuous clamp; the legs' hard limit is
         // kept by `apply` should it leave one too fast).
         let scaled = Pose::lerp(self.last, proposed, scale).to_array();
+        let coast = self.coasting_pose().to_array();
         Pose::from_array(std::array::from_fn(|i| {
-            let coast = q[i] + self.velocity[i] * h;
-            scaled[i].clamp(coast - ab[i] * h * h, coast + ab[i] * h * h)
+            scaled[i].clamp(coast[i] - ab[i] * h * h, coast[i] + ab[i] * h * h)
         }))
+    }
+
+    /// The pose one step on at the last velocity: `q + v·Δt`.
+    fn coasting_pose(&self) -> Pose {
+        let q = self.last.to_array();
+        Pose::from_array(std::array::from_fn(|i| q[i] + self.velocity[i] * self.dt_s))
     }
 
     /// A step whose fastest leg moves `fastest` (m) shortened so that it moves about `m`
@@ -752,8 +758,7 @@ impl WorkspaceLimiter {
     /// the proposal when coasting moves no leg that far (each DOF's acceleration then
     /// shrinks with the step, and stays within its bound), else toward the last pose.
     fn shorten_to_leg_limit(&self, rig: &Rig, proposed: &Pose, fastest: f64, m: f64) -> Pose {
-        let q = self.last.to_array();
-        let coast = Pose::from_array(std::array::from_fn(|i| q[i] + self.velocity[i] * self.dt_s));
+        let coast = self.coasting_pose();
         let coast_fastest = super::kinematics::inverse(rig, &coast)
             .iter()
             .zip(&self.last_lengths)

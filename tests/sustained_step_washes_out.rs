@@ -68,9 +68,9 @@ fn third_order_deadzone_and_optimal_return_to_neutral() {
                     // so under a cue that never fades it keeps planning a push it will brake
                     // later, and the pose rests where that plan meets a bound at the
                     // horizon's end, like the classical residual (measured at 60 s with the
-                    // default decay 0.3 rad/s: surge 1.2 mm, heave 3.9 cm up). It settles
-                    // there, on the cue's side, and the tilt delivers part of a sustained
-                    // surge or sway cue with its sign (37 % of a 1 m/s² step).
+                    // default decay 0.3 rad/s and r_jerk 1e-3: surge 7.3 mm, heave 3.2 cm
+                    // up). It settles there, on the cue's side, and the tilt delivers part of
+                    // a sustained surge or sway cue with its sign (37 % of a 1 m/s² step).
                     let earlier = lane.rows[lane.rows.len() - 5000].pose;
                     let settled = [earlier.x_m, earlier.y_m, earlier.z_m];
                     eprintln!(

@@ -604,6 +604,14 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
             |p| &mut p.reference_decay_radps,
         )
         .slider(0.0, 5.0),
+        P::new(
+            "rate_reference_decay_radps",
+            "rate reference decay",
+            "rad/s",
+            (0.0, 100.0),
+            |p| &mut p.rate_reference_decay_radps,
+        )
+        .slider(0.0, 5.0),
         P::new("otolith.gain", "otolith gain", "", (1e-3, 100.0), |p| {
             &mut p.otolith.gain
         }),

@@ -326,6 +326,12 @@ impl Mpc {
         ]
     }
 
+    /// Whether entry `j` of channel `c`'s reference (as [`Self::references`] stacks them) is
+    /// an angular rate rather than a specific force.
+    fn is_rate_reference(c: usize, j: usize) -> bool {
+        matches!((c, j), (0, 1) | (1, 1) | (3, 0))
+    }
+
     /// The stacked reference over the horizon for channel `c`.
     fn horizon_reference(&self, c: usize, now: &DVector<f64>) -> DVector<f64> {
         let n = self.qp_steps();
@@ -340,8 +346,17 @@ impl Mpc {
                     .min(self.preview.len() - 1);
                 self.references(&self.preview[i])[c].clone()
             } else {
-                let decay = (-self.params.reference_decay_radps.max(0.0) * t).exp();
-                now * decay
+                let force_decay = (-self.params.reference_decay_radps.max(0.0) * t).exp();
+                let rate_decay = (-self.params.rate_reference_decay_radps.max(0.0) * t).exp();
+                let mut value = now.clone();
+                for (j, v) in value.iter_mut().enumerate() {
+                    *v *= if Self::is_rate_reference(c, j) {
+                        rate_decay
+                    } else {
+                        force_decay
+                    };
+                }
+                value
             };
             r.rows_mut(k * nr, nr).copy_from(&value);
         }
@@ -559,5 +574,42 @@ impl CueingAlgorithm for Mpc {
             map.insert("grid_steps".into(), self.qp_steps().into());
         }
         v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The causal reference decays the specific force at `reference_decay_radps` and the
+    /// body rates at `rate_reference_decay_radps`, on every channel.
+    #[test]
+    fn forces_and_rates_decay_at_their_own_rates() {
+        let params = MpcParams {
+            reference_decay_radps: 0.2,
+            rate_reference_decay_radps: 1.5,
+            ..MpcParams::default()
+        };
+        let mpc = Mpc::new(params, &Rig::load("default").unwrap(), 0.001).unwrap();
+        let h = mpc.grid_s;
+        for (c, rates) in [(0, [false, true]), (1, [false, true])] {
+            let r = mpc.horizon_reference(c, &DVector::from_vec(vec![2.0, 0.5]));
+            for k in 0..mpc.qp_steps() {
+                let t = k as f64 * h;
+                for (j, now) in [2.0, 0.5].into_iter().enumerate() {
+                    let lambda = if rates[j] { 1.5 } else { 0.2 };
+                    let want = now * (-lambda * t).exp();
+                    assert!(
+                        (r[2 * k + j] - want).abs() < 1e-12,
+                        "channel {c} k {k} j {j}"
+                    );
+                }
+            }
+        }
+        let heave = mpc.horizon_reference(2, &DVector::from_vec(vec![1.0]));
+        let yaw = mpc.horizon_reference(3, &DVector::from_vec(vec![1.0]));
+        let t = (mpc.qp_steps() - 1) as f64 * h;
+        assert!((heave[mpc.qp_steps() - 1] - (-0.2 * t).exp()).abs() < 1e-12);
+        assert!((yaw[mpc.qp_steps() - 1] - (-1.5 * t).exp()).abs() < 1e-12);
     }
 }

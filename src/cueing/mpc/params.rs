@@ -76,12 +76,19 @@ pub struct MpcParams {
     /// Preview mode: the future reference is handed to the algorithm (scripted scenarios,
     /// recordings) instead of being predicted from the present.
     pub preview: bool,
-    /// Causal prediction of the future reference, `r(t + τ) = r(t)·e^(−λτ)` (rad/s);
-    /// 0 holds the present value over the horizon. Default 0.3: measured on the tuning
+    /// Causal prediction of the future specific-force reference, `r(t + τ) = r(t)·e^(−λτ)`
+    /// (rad/s); 0 holds the present value over the horizon. Default 0.3: measured on the tuning
     /// scenarios, a faster decay scores better on transient manoeuvres but delivers less of
     /// a sustained cue (steady felt share of a sustained surge or sway step: 0.99 at 0,
     /// 0.75 at 0.1, 0.37 at 0.3, 0.10 at 0.5; the wrong sign from about 0.6 on).
     pub reference_decay_radps: f64,
+    /// Causal prediction of the future angular-rate reference, `ω(t + τ) = ω(t)·e^(−λτ)`
+    /// (rad/s), apart from the force's: an aircraft holds a load or an attitude for many
+    /// seconds but a body rate only briefly, and a held rate plans the rotational cue into
+    /// an angle it must then return from (a felt rate of its own). Default 1.0: the best of
+    /// 0.3 (the force's), 0.5, 0.75, 1, 1.5, 2 and 3 rad/s on the tuning scenarios
+    /// (`throttle-step`, `roll-turn`, `descent`: score sum 7.61 at 0.3, 7.25 at 1, 7.36 at 3).
+    pub rate_reference_decay_radps: f64,
     /// Otolith model (the perceived specific force).
     pub otolith: OtolithParams,
     /// Canal model of the roll axis.
@@ -108,7 +115,9 @@ pub struct MpcParams {
     pub r_accel: f64,
     /// Effort on the angular rates ((rad/s)⁻² s⁻¹).
     pub r_rate: f64,
-    /// Effort on the change of the accelerations, the jerk ((m/s³)⁻² s⁻¹).
+    /// Effort on the change of the accelerations, the jerk ((m/s³)⁻² s⁻¹). Default 1e-3: with
+    /// the rates' faster reference decay, 1e-4 let the keyboard manoeuvre's peak felt jerk
+    /// rise from 19.6 to 34.9 m/s³; 1e-3 gives 20.5 for a 0.04 % higher score (README).
     pub r_jerk: f64,
     /// Effort on the change of the angular rates ((rad/s²)⁻² s⁻¹).
     pub r_angular_accel: f64,
@@ -150,6 +159,7 @@ impl Default for MpcParams {
             control_rate_hz: 100.0,
             preview: false,
             reference_decay_radps: 0.3,
+            rate_reference_decay_radps: 1.0,
             otolith: OtolithParams::default(),
             canal_roll: CanalParams::ROLL,
             canal_pitch: CanalParams::PITCH,
@@ -167,7 +177,7 @@ impl Default for MpcParams {
             w_angle: 2.0,
             r_accel: 0.001,
             r_rate: 0.01,
-            r_jerk: 1e-4,
+            r_jerk: 1e-3,
             r_angular_accel: 1e-3,
             tilt_rate_limit_radps: 3.0f64.to_radians(),
             rate_limit_radps: 0.5,

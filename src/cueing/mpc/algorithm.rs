@@ -84,6 +84,32 @@ impl Channel {
     }
 }
 
+/// Which entries of each channel's reference ([`Mpc::references`]: surge/pitch `[f_x, q]`,
+/// sway/roll `[f_y, p]`, heave `[f_z + g]`, yaw `[r]`) are angular rates rather than specific
+/// forces.
+const REFERENCE_IS_RATE: [&[bool]; 4] = [&[false, true], &[false, true], &[false], &[true]];
+
+/// Channel `c`'s causal decay factors over `steps` grid steps of `grid_s` (s), stacked as its
+/// horizon reference is: `e^(−λ·k·h)` with λ = `reference_decay_radps` for a specific force,
+/// `rate_reference_decay_radps` for a rate.
+fn causal_decay(p: &MpcParams, c: usize, grid_s: f64, steps: usize) -> DVector<f64> {
+    let kinds = REFERENCE_IS_RATE[c];
+    DVector::from_iterator(
+        steps * kinds.len(),
+        (0..steps).flat_map(|k| {
+            let t = k as f64 * grid_s;
+            kinds.iter().map(move |&is_rate| {
+                let lambda = if is_rate {
+                    p.rate_reference_decay_radps
+                } else {
+                    p.reference_decay_radps
+                };
+                (-lambda.max(0.0) * t).exp()
+            })
+        }),
+    )
+}
+
 /// The model-predictive cueing algorithm for one rig and one simulation step.
 pub struct Mpc {
     params: MpcParams,
@@ -98,6 +124,9 @@ pub struct Mpc {
     preview: Vec<MotionSample>,
     preview_spacing_s: f64,
     reference_now: [DVector<f64>; 4],
+    /// Per channel, the causal prediction's factor for each stacked reference entry over the
+    /// horizon: `e^(−λ·k·h)` at `k·n_r + j`, λ the force's or the rates' decay.
+    causal_decay: [DVector<f64>; 4],
     /// Every solve fails (the fallback test's seam; see [`Mpc::fail_every_solve`]).
     fail_every_solve: bool,
     /// The poses the last successful plan predicts at grid steps 1..N.
@@ -243,6 +272,7 @@ impl Mpc {
         );
         let control_period_s = 1.0 / p.control_rate_hz;
         let steps_per_control = (control_period_s / dt_s).round().max(1.0) as u64;
+        let causal_decay = std::array::from_fn(|c| causal_decay(p, c, grid_s, steps));
         Ok(Mpc {
             params,
             workspace,
@@ -255,7 +285,8 @@ impl Mpc {
             counters: MpcCounters::default(),
             preview: Vec::new(),
             preview_spacing_s: dt_s,
-            reference_now: std::array::from_fn(|i| DVector::zeros(if i < 2 { 2 } else { 1 })),
+            reference_now: std::array::from_fn(|c| DVector::zeros(REFERENCE_IS_RATE[c].len())),
+            causal_decay,
             fail_every_solve: false,
             predicted: Vec::new(),
         })
@@ -326,12 +357,6 @@ impl Mpc {
         ]
     }
 
-    /// Whether entry `j` of channel `c`'s reference (as [`Self::references`] stacks them) is
-    /// an angular rate rather than a specific force.
-    fn is_rate_reference(c: usize, j: usize) -> bool {
-        matches!((c, j), (0, 1) | (1, 1) | (3, 0))
-    }
-
     /// The stacked reference over the horizon for channel `c`.
     fn horizon_reference(&self, c: usize, now: &DVector<f64>) -> DVector<f64> {
         let n = self.qp_steps();
@@ -346,17 +371,7 @@ impl Mpc {
                     .min(self.preview.len() - 1);
                 self.references(&self.preview[i])[c].clone()
             } else {
-                let force_decay = (-self.params.reference_decay_radps.max(0.0) * t).exp();
-                let rate_decay = (-self.params.rate_reference_decay_radps.max(0.0) * t).exp();
-                let mut value = now.clone();
-                for (j, v) in value.iter_mut().enumerate() {
-                    *v *= if Self::is_rate_reference(c, j) {
-                        rate_decay
-                    } else {
-                        force_decay
-                    };
-                }
-                value
+                now.component_mul(&self.causal_decay[c].rows(k * nr, nr))
             };
             r.rows_mut(k * nr, nr).copy_from(&value);
         }

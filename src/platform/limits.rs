@@ -48,7 +48,12 @@
 //!    target's own velocity) with `v_des = ṙ + sign(e)·min(√(A_c·|e|), |e|/τ_p)` (`ṙ` the
 //!    target's velocity, `A_c` = [`CATCH_UP_ACCEL`] 3 m/s², the braking parabola far out and a linear
 //!    law of `τ_p` = 20 ms near the target, so it does not chatter), `v_des` clamped to
-//!    `±V`, the acceleration `(v_des − v)/max(Δt, τ_v)` (`τ_v` = 5 ms) clamped to `±A`.
+//!    `±V`, the acceleration `a_r + (v_des − v − a_r·Δt)/max(Δt, τ_v)` (`τ_v` = 5 ms)
+//!    clamped to `±A` and so that the new velocity stays within `±V`. `a_r` is the target's
+//!    own acceleration over the step, fed forward (0 where `|a_r|` exceeds
+//!    [`FEED_FORWARD_ACCEL`] 10 m/s², a jump): the loop acts on the velocity relative to
+//!    the target, so a DOF that leaves the target keeps the target's acceleration instead
+//!    of dropping to `Δt/τ_v` of it in one step.
 //!    A DOF that was closing a gap lands again only when that step's acceleration is within
 //!    [`LANDING_ACCEL`] 0.1 m/s² of the target's own (landing at `A` was a one-step felt
 //!    spike of up to 30 m/s²), and within `A` (a target that itself jumps is not followed).
@@ -766,6 +771,14 @@ pub const CATCH_UP_ACCEL: f64 = 3.0;
 /// [`ACCEL_BOUND`] was a one-step spike of up to 30 m/s² in the felt force).
 pub const LANDING_ACCEL: f64 = 0.1;
 
+/// Largest acceleration of the target (m/s², rad/s²) that stage 2 feeds forward when a DOF
+/// is off the target; a larger one is taken for a jump (measured: at most 11 m/s² from any
+/// algorithm in the built-in scenarios, 1.6 m/s² where the leg-speed saturation lets a DOF
+/// leave the target in `keyboard-dive-turn`). Feeding the full bound forward let the
+/// leg-speed stage of `tests/limiter_hostile.rs` exceed the acceleration bound by 45 %
+/// instead of 25 %.
+pub const FEED_FORWARD_ACCEL: f64 = 10.0;
+
 /// Share of the leg-speed limit from which stage 2 saturates the step smoothly (the knee of
 /// [`saturation`] applied to the fastest leg's speed over the limit).
 pub const SPEED_KNEE: f64 = 0.85;
@@ -775,7 +788,8 @@ pub const SPEED_KNEE: f64 = 0.85;
 /// it is set above what a pose within the leg limit can need along one DOF.
 pub const SPEED_FACTOR: f64 = 1.0;
 
-/// Time constant of stage 2's velocity loop (s): the acceleration is `(v_des − v)/τ_v`.
+/// Time constant of stage 2's velocity loop (s): the acceleration is the target's own plus
+/// `(v_des − v − a_r·Δt)/τ_v`.
 const VELOCITY_TIME_S: f64 = 0.005;
 
 /// Time constant of stage 2's position loop near the target (s): `v_des − ṙ = e/τ_p` there,
@@ -1013,8 +1027,22 @@ impl WorkspaceLimiter {
             let lag = r_prev[i] - q[i];
             let ac = self.bounds.catch_up_accel[i];
             let closing = (ac * lag.abs()).sqrt().min(lag.abs() / POSITION_TIME_S);
+            // The target's own acceleration over this step is fed forward, so a DOF that
+            // leaves the target (a lag of a hair from the leg-speed saturation is enough)
+            // keeps accelerating with it: without it the pose's acceleration dropped to
+            // Δt/τ_v of the target's in one step, a felt step (1.9 m/s² in 1 ms in
+            // `keyboard-dive-turn`). A jump's (beyond FEED_FORWARD_ACCEL) is not.
+            let target_accel = (r_dot - self.target_velocity[i]) / h;
+            let ff = if target_accel.abs() <= FEED_FORWARD_ACCEL.min(ab[i]) {
+                target_accel
+            } else {
+                0.0
+            };
             let v_des = (r_dot + lag.signum() * closing).clamp(-vb[i], vb[i]);
-            let a = ((v_des - v) / h.max(VELOCITY_TIME_S)).clamp(-ab[i], ab[i]);
+            // The feed-forward can carry the velocity past `v_des`'s bound: clamp it there.
+            let a = (ff + (v_des - v - ff * h) / h.max(VELOCITY_TIME_S))
+                .clamp((-vb[i] - v) / h, (vb[i] - v) / h)
+                .clamp(-ab[i], ab[i]);
             q[i] + (v + a * h) * h
         });
         let proposed = Pose::from_array(next);

@@ -13,6 +13,9 @@ use washout::platform::{FeltMotionTracker, Rig, WorkspaceLimiter, limits};
 use washout::scenario::Scenario;
 
 const SCENARIO: &str = "scenarios/keyboard-dive-turn.toml";
+/// The same keys mirrored and faster (Up + Left held 2 s at 60 m/s), a flight the limiter was
+/// not tuned on.
+const PUSH_LEFT: &str = "scenarios/keyboard-push-left.toml";
 const ALGORITHMS: [&str; 5] = ["classical", "classical-3rd", "deadzone", "optimal", "mpc"];
 const SIM_HZ: f64 = 1000.0;
 /// The log step the Done-when speaks of: 10 sim steps (100 Hz).
@@ -20,7 +23,12 @@ const LOG_EVERY: usize = 10;
 
 /// Rows of every sim step (the limiter and the felt motion run at the sim rate).
 fn fly_all(name: &str) -> Vec<Row> {
-    let scenario = Scenario::load(SCENARIO).unwrap();
+    fly_scenario(SCENARIO, name)
+}
+
+/// Rows of every sim step of `scenario` flown through `name`.
+fn fly_scenario(scenario: &str, name: &str) -> Vec<Row> {
+    let scenario = Scenario::load(scenario).unwrap();
     let model = AircraftModel::load("c172").unwrap();
     let rig = Rig::load("default").unwrap();
     let specs = parse_list(name).unwrap();
@@ -80,6 +88,17 @@ fn felt(rig: &Rig, poses: &[Pose], dt: f64) -> Vec<[f64; 3]> {
     out
 }
 
+/// Largest magnitude of the change of the felt-force vector over one log step.
+fn largest_log_step_norm(f: &[[f64; 3]]) -> f64 {
+    (LOG_EVERY..f.len())
+        .step_by(LOG_EVERY)
+        .map(|k| {
+            let (a, b) = (f[k], f[k - LOG_EVERY]);
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Largest change of each component over one log step.
 fn largest_log_step(f: &[[f64; 3]]) -> [f64; 3] {
     let mut m = [0.0f64; 3];
@@ -92,6 +111,9 @@ fn largest_log_step(f: &[[f64; 3]]) -> [f64; 3] {
 }
 
 struct Steps {
+    /// Largest |Δf| over one log step of the aircraft's and of the pose let through (m/s²).
+    aircraft_norm: f64,
+    now_norm: f64,
     aircraft: [f64; 3],
     command: [f64; 3],
     now: [f64; 3],
@@ -100,10 +122,10 @@ struct Steps {
     limited_rows: usize,
 }
 
-fn measure(name: &str) -> Steps {
+fn measure(scenario: &str, name: &str) -> Steps {
     let rig = Rig::load("default").unwrap();
     let dt = 1.0 / SIM_HZ;
-    let rows = fly_all(name);
+    let rows = fly_scenario(scenario, name);
     for r in &rows {
         assert!(
             r.pose.is_finite() && limits::check(&rig, &r.pose).is_ok(),
@@ -123,6 +145,8 @@ fn measure(name: &str) -> Steps {
         .map(|r| r.felt.specific_force_mps2.into())
         .collect();
     Steps {
+        aircraft_norm: largest_log_step_norm(&aircraft),
+        now_norm: largest_log_step_norm(&now),
         aircraft: largest_log_step(&aircraft),
         command: largest_log_step(&felt(&rig, &commands, dt)),
         now: largest_log_step(&now),
@@ -135,15 +159,18 @@ fn measure(name: &str) -> Steps {
 /// What the limiter achieves on the keyboard manoeuvre, every algorithm: every pose inside
 /// the workspace; the limiter engaged (for `classical` at least, else this proves nothing);
 /// and wherever the old law acted, a smaller largest felt-force step over one log step (the
-/// largest over the three axes) than the old law's.
+/// largest over the three axes) than the old law's. Not on `keyboard-push-left`, where
+/// `classical-3rd`'s largest step (27.7 m/s² in y) exceeds the old law's (25.6): there the
+/// radially scaled target itself turns round a corner of the workspace at about 80 rad/s²
+/// (see [`no_felt_force_step_larger_than_the_aircrafts`], which flies both).
 #[test]
 fn keyboard_manoeuvre_limited_without_the_old_spikes() {
     let mut engaged = Vec::new();
     let mut worse = Vec::new();
-    for name in ALGORITHMS {
-        let s = measure(name);
+    for (scenario, name) in ALGORITHMS.map(|a| (SCENARIO, a)) {
+        let s = measure(scenario, name);
         eprintln!(
-            "{name:14} limited {:5.2} s | largest felt-force step per 10 ms (x, y, z, m/s²): aircraft {:.3?} command {:.3?} old law {:.3?} now {:.3?}",
+            "{scenario:36} {name:14} limited {:5.2} s | largest felt-force step per 10 ms (x, y, z, m/s²): aircraft {:.3?} command {:.3?} old law {:.3?} now {:.3?}",
             s.limited_rows as f64 / SIM_HZ,
             s.aircraft,
             s.command,
@@ -151,7 +178,7 @@ fn keyboard_manoeuvre_limited_without_the_old_spikes() {
             s.now
         );
         if s.limited_rows > 0 {
-            engaged.push(name);
+            engaged.push((scenario, name));
         }
         // Where the old law acted, the largest felt-force step (any axis) must be smaller.
         // Where it did not (the MPC, whose commands jump in velocity: up to several hundred
@@ -160,7 +187,7 @@ fn keyboard_manoeuvre_limited_without_the_old_spikes() {
         let largest = |v: [f64; 3]| v.iter().cloned().fold(0.0, f64::max);
         if s.old_acted && largest(s.old) > largest(s.aircraft) && largest(s.now) >= largest(s.old) {
             worse.push(format!(
-                "{name}: largest step {:.3} m/s², old law {:.3}",
+                "{scenario} {name}: largest step {:.3} m/s², old law {:.3}",
                 largest(s.now),
                 largest(s.old)
             ));
@@ -168,7 +195,7 @@ fn keyboard_manoeuvre_limited_without_the_old_spikes() {
     }
     assert!(worse.is_empty(), "{worse:#?}");
     assert!(
-        engaged.contains(&"classical"),
+        engaged.contains(&(SCENARIO, "classical")),
         "the limiter never engaged for classical: {engaged:?}"
     );
 }
@@ -226,27 +253,35 @@ fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-/// The issue's Done-when taken literally: no felt-force step over one log step larger than
-/// the aircraft's own largest, for any algorithm. Not met today (see the report of issue
-/// 11's limiter work): the unlimited commands of every algorithm already exceed the aircraft's
-/// f_y step (tilt coordination and the head's lever arm), and the classical family's commands
-/// race into the workspace boundary (heave at up to 0.84 m/s, beyond the 0.5 m/s leg speed)
-/// faster than a limiter without look-ahead can brake gently: 2.4–3.5 m/s² are left where
-/// the band brakes them (see the test above). Run with `--ignored`.
+/// The issue's Done-when: no felt-force step over one log step larger than the aircraft's own
+/// largest, for any algorithm, read as the magnitude of the change of the felt-force vector
+/// (per axis it cannot hold for any algorithm: the unlimited commands already exceed the
+/// aircraft's f_y step of 0.07 m/s², by tilt coordination and the head's lever arm). Not met:
+/// on `keyboard-dive-turn` `optimal` (0.78 m/s²) and `mpc` (0.22) stay below the aircraft's
+/// 1.14, `classical` (3.07, a corner of the workspace), `classical-3rd` (1.57) and `deadzone`
+/// (2.09) do not; on `keyboard-push-left`, against the aircraft's 1.06, `classical-3rd`
+/// reaches 34 m/s² (146 last-resort steps) and `deadzone` 17 (see the README's limiter
+/// section). Run with `--ignored`.
 #[test]
 #[ignore = "Done-when of issue 11 not met yet: see the doc comment"]
 fn no_felt_force_step_larger_than_the_aircrafts() {
-    for name in ALGORITHMS {
-        let s = measure(name);
-        for i in 0..3 {
-            assert!(
-                s.now[i] <= s.aircraft[i] * 1.05,
-                "{name} axis {i}: {:.3} m/s² > aircraft {:.3}",
-                s.now[i],
-                s.aircraft[i]
+    let mut failures = Vec::new();
+    for scenario in [SCENARIO, PUSH_LEFT] {
+        for name in ALGORITHMS {
+            let s = measure(scenario, name);
+            eprintln!(
+                "{scenario:36} {name:14} largest |Δf| per 10 ms {:.3} m/s², aircraft {:.3}",
+                s.now_norm, s.aircraft_norm
             );
+            if s.now_norm > s.aircraft_norm {
+                failures.push(format!(
+                    "{scenario} {name}: {:.3} m/s² > aircraft {:.3}",
+                    s.now_norm, s.aircraft_norm
+                ));
+            }
         }
     }
+    assert!(failures.is_empty(), "{failures:#?}");
 }
 
 /// A command that steps far outside the workspace: every pose inside, the pose's acceleration

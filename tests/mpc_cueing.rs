@@ -106,11 +106,10 @@ fn every_predicted_pose_of_every_scenario_is_inside_the_legs_limits() {
     use washout::scenario::Scenario;
     let rig = Rig::load("default").unwrap();
     let model = AircraftModel::load("c172").unwrap();
-    for name in SCENARIOS
-        .iter()
-        .copied()
-        .chain(["scenarios/keyboard-dive-turn.toml"])
-    {
+    for name in SCENARIOS.iter().copied().chain([
+        "scenarios/keyboard-dive-turn.toml",
+        "scenarios/keyboard-push-left.toml",
+    ]) {
         let scenario = Scenario::load(name).unwrap();
         let mut source = AircraftSource::scripted(&model, &scenario, 0.001).unwrap();
         let mut mpc = Mpc::new(MpcParams::default(), &rig, 0.001).unwrap();

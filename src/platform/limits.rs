@@ -31,9 +31,11 @@
 //!    (`tanh″(0) = 0`, so the felt force is continuous there), and `σ < 1 − ε`, so `U(r) < 1`
 //!    and every check passes for any command however far out, with room for stage 2's small
 //!    lag behind a target that slides along the boundary (with `ε = 0` the target sat on the
-//!    boundary and that lag made the last resort act). `σ′ ≤ 1`: the target never moves
-//!    faster than the command. The band widens with how fast the gauge grows, so a command
-//!    racing outward is braked over more of the stroke:
+//!    boundary and that lag made the last resort act). `σ′ ≤ 1`: along the ray the target
+//!    never moves faster than the command (across it, it can: where the ray grazes the
+//!    boundary near a corner, the gauge dips and the target runs toward the command and back,
+//!    80 rad/s² of roll in `keyboard-push-left`; see the README). The band widens with how
+//!    fast the gauge grows, so a command racing outward is braked over more of the stroke:
 //!    `w = w_min + (w_max − w_min)·tanh(u²/(2 a_ρ (w_max − w_min)))` with `u` the gauge's
 //!    rate `dρ/dt` (1/s) through two cascaded first-order low-passes of [`RATE_TIME_S`] each,
 //!    negative values counted as 0 ([`BAND_MIN`] 0.15, so the knee [`KNEE`] is 0.85 for a

@@ -51,11 +51,13 @@
 //!    target's velocity, `A_c` = [`CATCH_UP_ACCEL`] 3 m/s², the braking parabola far out and a linear
 //!    law of `τ_p` = 20 ms near the target, so it does not chatter), `v_des` clamped to
 //!    `±V`, the acceleration `a_r + (v_des − v − a_r·Δt)/max(Δt, τ_v)` (`τ_v` = 5 ms)
-//!    clamped to `±A` and so that the new velocity stays within `±V`. `a_r` is the target's
-//!    own acceleration over the step, fed forward (0 where `|a_r|` exceeds
-//!    [`FEED_FORWARD_ACCEL`] 10 m/s², a jump): the loop acts on the velocity relative to
-//!    the target, so a DOF that leaves the target keeps the target's acceleration instead
-//!    of dropping to `Δt/τ_v` of it in one step.
+//!    clamped to `±A`. `a_r = (ṙₖ − ṙₖ₋₁)/Δt` is the target's own acceleration over the
+//!    step, fed forward (0 where `|a_r|` exceeds [`FEED_FORWARD_ACCEL`] 10 m/s², a jump,
+//!    and while a held target stands in for a non-finite command and two steps after): the
+//!    loop acts on the velocity relative to the target, so a DOF that leaves the target
+//!    keeps the target's acceleration instead of dropping to `Δt/τ_v` of it in one step.
+//!    The feed-forward may not carry the new velocity beyond `±V` or beyond where the loop
+//!    without it would (`A` taking precedence).
 //!    A DOF that was closing a gap lands again only when that step's acceleration is within
 //!    [`LANDING_ACCEL`] 0.1 m/s² of the target's own (landing at `A` was a one-step felt
 //!    spike of up to 30 m/s²), and within `A` (a target that itself jumps is not followed).
@@ -790,8 +792,8 @@ pub const SPEED_KNEE: f64 = 0.85;
 /// it is set above what a pose within the leg limit can need along one DOF.
 pub const SPEED_FACTOR: f64 = 1.0;
 
-/// Time constant of stage 2's velocity loop (s): the acceleration is the target's own plus
-/// `(v_des − v − a_r·Δt)/τ_v`.
+/// Time constant of stage 2's velocity loop (s): the acceleration is the target's own `a_r`
+/// (see [`FEED_FORWARD_ACCEL`]) plus `(v_des − v − a_r·Δt)/max(Δt, τ_v)`.
 const VELOCITY_TIME_S: f64 = 0.005;
 
 /// Time constant of stage 2's position loop near the target (s): `v_des − ṙ = e/τ_p` there,
@@ -831,6 +833,9 @@ pub struct WorkspaceLimiter {
     target_velocity: [f64; 6],
     last_gauge: f64,
     gauge_rate: [f64; 2],
+    /// Steps since the last non-finite command (its target held), saturating at 3: the
+    /// target's velocity over the hold and the two steps after is not its motion.
+    steps_since_hold: u8,
     bounds: MotionBounds,
     /// Largest distance of a top joint from the platform's centre (m).
     top_radius_m: f64,
@@ -870,6 +875,7 @@ impl WorkspaceLimiter {
             target_velocity: [0.0; 6],
             last_gauge: stage_gauge(rig, &start),
             gauge_rate: [0.0; 2],
+            steps_since_hold: 3,
             bounds: MotionBounds::for_rig(rig),
             top_radius_m: rig.top_joint_radius_m(),
             knee_reach: NeutralReach::for_level(rig, 1.0 - LN_CONSTRAINT_COUNT / SHARPNESS),
@@ -923,6 +929,7 @@ impl WorkspaceLimiter {
         self.last_gauge = stage_gauge(rig, &out.pose);
         self.gauge_track = GaugeTrack::LOST;
         self.gauge_rate = [0.0; 2];
+        self.steps_since_hold = 3;
         self.limited_steps = u64::from(out.limited);
         self.hard_steps = 0;
         out
@@ -1000,7 +1007,7 @@ impl WorkspaceLimiter {
 
     /// Stage 2: the next pose toward `target` within the speed and acceleration bounds, then
     /// through the smooth leg-speed saturation.
-    fn track(&self, rig: &Rig, target: &Pose) -> Pose {
+    fn track(&self, rig: &Rig, target: &Pose, feed_forward: bool) -> Pose {
         let h = self.dt_s;
         let (q, r, r_prev) = (
             self.last.to_array(),
@@ -1034,16 +1041,24 @@ impl WorkspaceLimiter {
             // keeps accelerating with it: without it the pose's acceleration dropped to
             // Δt/τ_v of the target's in one step, a felt step (1.9 m/s² in 1 ms in
             // `keyboard-dive-turn`). A jump's (beyond FEED_FORWARD_ACCEL) is not.
+            // Not while a held target (a non-finite command) stands in for the target, nor on
+            // the two steps after: the held target's velocity drops to 0, then makes up the
+            // step it missed, then returns (accelerations of −v/Δt, 2v/Δt, −v/Δt), no motion.
             let target_accel = (r_dot - self.target_velocity[i]) / h;
-            let ff = if target_accel.abs() <= FEED_FORWARD_ACCEL.min(ab[i]) {
+            let ff = if feed_forward && target_accel.abs() <= FEED_FORWARD_ACCEL.min(ab[i]) {
                 target_accel
             } else {
                 0.0
             };
             let v_des = (r_dot + lag.signum() * closing).clamp(-vb[i], vb[i]);
-            // The feed-forward can carry the velocity past `v_des`'s bound: clamp it there.
-            let a = (ff + (v_des - v - ff * h) / h.max(VELOCITY_TIME_S))
-                .clamp((-vb[i] - v) / h, (vb[i] - v) / h)
+            let tau = h.max(VELOCITY_TIME_S);
+            // The feed-forward must not carry the velocity beyond `±V`, or beyond where the
+            // loop without it would (a DOF above `V` after a last-resort step still brakes
+            // at the loop's own rate).
+            let unforced = v + (v_des - v) / tau * h;
+            let reach = vb[i].max(unforced.abs());
+            let a = (ff + (v_des - v - ff * h) / tau)
+                .clamp((-reach - v) / h, (reach - v) / h)
                 .clamp(-ab[i], ab[i]);
             q[i] + (v + a * h) * h
         });
@@ -1116,7 +1131,12 @@ impl WorkspaceLimiter {
     /// Limit a command (the module's law). A non-finite command holds the last target.
     pub fn apply(&mut self, rig: &Rig, command: &Pose) -> Limited {
         let target = self.soft_target(rig, command);
-        let mut proposed = self.track(rig, &target);
+        self.steps_since_hold = if command.is_finite() {
+            self.steps_since_hold.saturating_add(1).min(3)
+        } else {
+            0
+        };
+        let mut proposed = self.track(rig, &target, self.steps_since_hold >= 3);
         let step_max = rig.leg_max_speed_mps.map(|v| v * self.dt_s);
         let too_fast = |l: &[f64; 6]| {
             step_max.is_some_and(|m| (0..6).any(|i| (l[i] - self.last_lengths[i]).abs() > m))
@@ -1442,7 +1462,7 @@ mod tests {
             x_m: lag + speed * h,
             ..Pose::NEUTRAL
         };
-        let next = limiter.track(&rig, &target);
+        let next = limiter.track(&rig, &target, true);
         let accel = (next.x_m / h - speed) / h;
         assert!(next.x_m < target.x_m, "it does not land in one step here");
         assert!(accel.abs() < LANDING_ACCEL, "{accel} m/s²");
@@ -1485,6 +1505,49 @@ mod tests {
                 assert_eq!(limiter.hard_steps, 0);
             }
         }
+    }
+
+    /// A DOF catching up behind a moving target when one non-finite command comes: the
+    /// held target's velocity drops to 0 and back, which is no motion, so it is not fed
+    /// forward. Against the same flight without the NaN, the pose's acceleration around
+    /// the hold changes only by the catch-up loop's own response to the held target
+    /// (measured 1.2 m/s²; fed forward, 10, and 4.0 when only the hold and the step after
+    /// were left out).
+    #[test]
+    fn a_held_target_is_not_fed_forward() {
+        let rig = Rig::load("default").unwrap();
+        let dt = 1e-3;
+        // A 3 cm jump (a gap to close), then a ramp at 5 mm/s; in one run a NaN at step 100.
+        let fly = |nan_at: Option<usize>| {
+            let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, dt);
+            (0..110)
+                .map(|k| {
+                    let x_m = if nan_at == Some(k) {
+                        f64::NAN
+                    } else {
+                        0.03 + 0.005 * k as f64 * dt
+                    };
+                    limiter
+                        .apply(
+                            &rig,
+                            &Pose {
+                                x_m,
+                                ..Pose::NEUTRAL
+                            },
+                        )
+                        .pose
+                        .x_m
+                })
+                .collect::<Vec<f64>>()
+        };
+        let (clean, held) = (fly(None), fly(Some(100)));
+        let accel = |q: &[f64], k: usize| (q[k] - 2.0 * q[k - 1] + q[k - 2]) / (dt * dt);
+        assert!(held[99] < 0.03, "the gap must still be closing at the hold");
+        let change = (100..=103)
+            .map(|k| (accel(&held, k) - accel(&clean, k)).abs())
+            .fold(0.0f64, f64::max);
+        eprintln!("largest change of the acceleration around the hold: {change:.3} m/s²");
+        assert!(change <= 3.0, "{change} m/s²");
     }
 
     /// Rotations so large that a multiple of them wraps round near 2πk (a roll of 4.787

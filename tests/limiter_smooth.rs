@@ -260,7 +260,7 @@ fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
 /// on `keyboard-dive-turn` `optimal` (0.78 m/s²) and `mpc` (0.22) stay below the aircraft's
 /// 1.14, `classical` (3.07, a corner of the workspace), `classical-3rd` (1.57) and `deadzone`
 /// (2.09) do not; on `keyboard-push-left`, against the aircraft's 1.06, `classical-3rd`
-/// reaches 34 m/s² (146 last-resort steps) and `deadzone` 17 (see the README's limiter
+/// reaches 34 m/s² (45 last-resort steps) and `deadzone` 17 (see the README's limiter
 /// section). Run with `--ignored`.
 #[test]
 #[ignore = "Done-when of issue 11 not met yet: see the doc comment"]
@@ -282,6 +282,36 @@ fn no_felt_force_step_larger_than_the_aircrafts() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Where the DOFs' own catch-up paths leave the workspace, the limiter tries the joint
+/// catch-up (the lag closed along one straight line) before its last resort. On
+/// `keyboard-push-left`, `classical-3rd` (the worst case found) the last resort acted on 146
+/// steps with the per-DOF paths alone; with the joint path as the fallback on 45.
+#[test]
+fn the_joint_catch_up_spares_last_resort_steps() {
+    let rig = Rig::load("default").unwrap();
+    let rows = fly_scenario(PUSH_LEFT, "classical-3rd");
+    let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, 1.0 / SIM_HZ);
+    limiter.reset(&rig, &rows[0].command);
+    for r in &rows[1..] {
+        assert_eq!(
+            limiter.apply(&rig, &r.command).pose,
+            r.pose,
+            "at {} s",
+            r.t_s
+        );
+    }
+    eprintln!(
+        "last-resort steps {}, joint catch-up steps {}",
+        limiter.hard_steps, limiter.joint_steps
+    );
+    assert!(limiter.joint_steps > 0, "the joint catch-up never acted");
+    assert!(
+        limiter.hard_steps < 146,
+        "{} last-resort steps",
+        limiter.hard_steps
+    );
 }
 
 /// A command that steps far outside the workspace: every pose inside, the pose's acceleration

@@ -76,8 +76,11 @@
 //!    most 11 %, and 6 of the 242,400 of its motion-bound test, by at most 25 % (52,068 and
 //!    16,508, by up to 2.95 `A`, before the clamp).
 //! 3. **Hard guarantee**: the pose let through must pass [`check`] and the leg speed limit.
-//!    Should stages 1–2 ever propose one that does not (the tracked path from the last pose
-//!    to the target can leave a non-convex workspace), the old law acts as a last resort:
+//!    Should stage 2 propose one that does not (the DOFs closing their gaps at different
+//!    rates take a path that can leave a non-convex workspace), it is tried once more with
+//!    the joint catch-up: the lag as one vector (rotations weighted by the largest top-joint
+//!    radius) closed by the braking law of its length along a straight line, counted in
+//!    [`WorkspaceLimiter::joint_steps`]. Should that fail too, the old law acts as a last resort:
 //!    scale toward neutral by bisection, then shorten the step from the last pose by
 //!    bisection until no leg moves faster than `leg_max_speed_mps`. Those steps are counted
 //!    apart ([`WorkspaceLimiter::hard_steps`]).
@@ -819,6 +822,9 @@ impl MotionBounds {
     }
 }
 
+/// A pose's check near neutral: leg lengths and the pose's sines and cosines, or the violation.
+type Checked = Result<([f64; 6], EulerTrig), Violation>;
+
 /// The limiter: its state is the last pose let through, that pose's velocity and the last
 /// target (all relative to neutral, base frame). It is made for one rig: its speed bounds and
 /// near-neutral reaches are computed from the rig given to [`WorkspaceLimiter::new`], so
@@ -855,6 +861,9 @@ pub struct WorkspaceLimiter {
     pub limited_steps: u64,
     /// Steps on which the hard last resort (stage 3) had to act.
     pub hard_steps: u64,
+    /// Steps on which the DOFs' own catch-up left the workspace or a leg too fast and the
+    /// joint catch-up (along the lag vector) passed instead.
+    pub joint_steps: u64,
 }
 
 impl WorkspaceLimiter {
@@ -886,6 +895,7 @@ impl WorkspaceLimiter {
             dt_s,
             limited_steps: 0,
             hard_steps: 0,
+            joint_steps: 0,
         }
     }
 
@@ -932,6 +942,7 @@ impl WorkspaceLimiter {
         self.steps_since_hold = 3;
         self.limited_steps = u64::from(out.limited);
         self.hard_steps = 0;
+        self.joint_steps = 0;
         out
     }
 
@@ -1007,7 +1018,7 @@ impl WorkspaceLimiter {
 
     /// Stage 2: the next pose toward `target` within the speed and acceleration bounds, then
     /// through the smooth leg-speed saturation.
-    fn track(&self, rig: &Rig, target: &Pose, feed_forward: bool) -> Pose {
+    fn track(&self, rig: &Rig, target: &Pose, feed_forward: bool, along_the_lag: bool) -> Pose {
         let h = self.dt_s;
         let (q, r, r_prev) = (
             self.last.to_array(),
@@ -1015,6 +1026,23 @@ impl WorkspaceLimiter {
             self.last_target.to_array(),
         );
         let (vb, ab) = (self.bounds.speed, self.bounds.accel);
+        // The joint catch-up (`along_the_lag`): the lag `e` as one vector, rotations weighted
+        // by the largest top-joint radius, closed by the braking law of its length and shared
+        // among the DOFs in proportion, so the pose closes it along a straight line.
+        let weight = |i: usize| {
+            if i < 3 {
+                1.0
+            } else {
+                self.top_radius_m.max(0.1)
+            }
+        };
+        let lag_length = (0..6)
+            .map(|i| ((r_prev[i] - q[i]) * weight(i)).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let joint_closing = (self.bounds.catch_up_accel[0] * lag_length)
+            .sqrt()
+            .min(lag_length / POSITION_TIME_S);
         let next: [f64; 6] = std::array::from_fn(|i| {
             let e = r[i] - q[i];
             let v = self.velocity[i];
@@ -1035,7 +1063,11 @@ impl WorkspaceLimiter {
             // so a pose a hair behind it sped up to 1 + Δt/τ_p times its velocity, a kink).
             let lag = r_prev[i] - q[i];
             let ac = self.bounds.catch_up_accel[i];
-            let closing = (ac * lag.abs()).sqrt().min(lag.abs() / POSITION_TIME_S);
+            let closing = if along_the_lag && lag_length > 0.0 {
+                joint_closing * lag.abs() / lag_length
+            } else {
+                (ac * lag.abs()).sqrt().min(lag.abs() / POSITION_TIME_S)
+            };
             // The target's own acceleration over this step is fed forward, so a DOF that
             // leaves the target (a lag of a hair from the leg-speed saturation is enough)
             // keeps accelerating with it: without it the pose's acceleration dropped to
@@ -1128,6 +1160,33 @@ impl WorkspaceLimiter {
         }
     }
 
+    /// Stage 2 for one step: the tracked proposal, shortened where it moves a leg too fast,
+    /// and its check.
+    fn stage_2(
+        &self,
+        rig: &Rig,
+        target: &Pose,
+        feed_forward: bool,
+        along_the_lag: bool,
+    ) -> (Pose, Checked) {
+        let mut proposed = self.track(rig, target, feed_forward, along_the_lag);
+        // Stage 2, leg speed: a step that moves a leg too fast is shortened along its own
+        // direction by the ratio of the limit to the fastest leg's speed (leg lengths are
+        // nearly linear over one step), so the pose moves at the limit without a jerk.
+        let mut checked = check_near_neutral(rig, &proposed, &self.joints_reach);
+        if let (Some(v), Ok((l, _))) = (rig.leg_max_speed_mps, checked) {
+            let m = v * self.dt_s;
+            let fastest = (0..6)
+                .map(|i| (l[i] - self.last_lengths[i]).abs())
+                .fold(0.0, f64::max);
+            if fastest > m {
+                proposed = self.shorten_to_leg_limit(rig, &proposed, fastest, 0.999 * m);
+                checked = check_near_neutral(rig, &proposed, &self.joints_reach);
+            }
+        }
+        (proposed, checked)
+    }
+
     /// Limit a command (the module's law). A non-finite command holds the last target.
     pub fn apply(&mut self, rig: &Rig, command: &Pose) -> Limited {
         let target = self.soft_target(rig, command);
@@ -1136,22 +1195,20 @@ impl WorkspaceLimiter {
         } else {
             0
         };
-        let mut proposed = self.track(rig, &target, self.steps_since_hold >= 3);
+        let feed_forward = self.steps_since_hold >= 3;
         let step_max = rig.leg_max_speed_mps.map(|v| v * self.dt_s);
         let too_fast = |l: &[f64; 6]| {
             step_max.is_some_and(|m| (0..6).any(|i| (l[i] - self.last_lengths[i]).abs() > m))
         };
-        // Stage 2, leg speed: a step that moves a leg too fast is shortened along its own
-        // direction by the ratio of the limit to the fastest leg's speed (leg lengths are
-        // nearly linear over one step), so the pose moves at the limit without a jerk.
-        let mut checked = check_near_neutral(rig, &proposed, &self.joints_reach);
-        if let (Some(m), Ok((l, _))) = (step_max, checked) {
-            let fastest = (0..6)
-                .map(|i| (l[i] - self.last_lengths[i]).abs())
-                .fold(0.0, f64::max);
-            if fastest > m {
-                proposed = self.shorten_to_leg_limit(rig, &proposed, fastest, 0.999 * m);
-                checked = check_near_neutral(rig, &proposed, &self.joints_reach);
+        let passes = |checked: &Checked| matches!(checked, Ok((l, _)) if !too_fast(l));
+        let (mut proposed, mut checked) = self.stage_2(rig, &target, feed_forward, false);
+        if !passes(&checked) {
+            // The DOFs' own catch-up paths can leave a workspace that is not convex where
+            // they close their gaps at different rates; the straight line may not.
+            let joint = self.stage_2(rig, &target, feed_forward, true);
+            if passes(&joint.1) {
+                (proposed, checked) = joint;
+                self.joint_steps += 1;
             }
         }
         let (pose, lengths, trig) = match checked {
@@ -1462,7 +1519,7 @@ mod tests {
             x_m: lag + speed * h,
             ..Pose::NEUTRAL
         };
-        let next = limiter.track(&rig, &target, true);
+        let next = limiter.track(&rig, &target, true, false);
         let accel = (next.x_m / h - speed) / h;
         assert!(next.x_m < target.x_m, "it does not land in one step here");
         assert!(accel.abs() < LANDING_ACCEL, "{accel} m/s²");

@@ -88,6 +88,22 @@ fn felt(rig: &Rig, poses: &[Pose], dt: f64) -> Vec<[f64; 3]> {
     out
 }
 
+/// The pipeline's limiter, replayed standalone on the commands of `rows` (flown through
+/// `name`), for its counters: every pose must be the pipeline's.
+fn replayed_limiter(rig: &Rig, rows: &[Row], name: &str) -> WorkspaceLimiter {
+    let mut limiter = WorkspaceLimiter::new(rig, &Pose::NEUTRAL, 1.0 / SIM_HZ);
+    assert_eq!(limiter.reset(rig, &rows[0].command).pose, rows[0].pose);
+    for r in &rows[1..] {
+        assert_eq!(
+            limiter.apply(rig, &r.command).pose,
+            r.pose,
+            "{name} at {} s",
+            r.t_s
+        );
+    }
+    limiter
+}
+
 /// Largest magnitude of the change of the felt-force vector over one log step.
 fn largest_log_step_norm(f: &[[f64; 3]]) -> f64 {
     (LOG_EVERY..f.len())
@@ -212,7 +228,6 @@ fn keyboard_manoeuvre_limited_without_the_old_spikes() {
 #[test]
 fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
     let rig = Rig::load("default").unwrap();
-    let dt = 1.0 / SIM_HZ;
     let presets = [
         "docs/presets/tuned-classical.toml",
         "docs/presets/tuned-optimal.toml",
@@ -221,17 +236,7 @@ fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
     let mut failures = Vec::new();
     for name in ALGORITHMS.iter().chain(&presets) {
         let rows = fly_all(name);
-        // The pipeline's limiter, replayed standalone on the same commands, for its counters.
-        let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, dt);
-        assert_eq!(limiter.reset(&rig, &rows[0].command).pose, rows[0].pose);
-        for r in &rows[1..] {
-            assert_eq!(
-                limiter.apply(&rig, &r.command).pose,
-                r.pose,
-                "{name} at {} s",
-                r.t_s
-            );
-        }
+        let limiter = replayed_limiter(&rig, &rows, name);
         let now: Vec<[f64; 3]> = rows
             .iter()
             .map(|r| r.felt.specific_force_mps2.into())
@@ -292,16 +297,7 @@ fn no_felt_force_step_larger_than_the_aircrafts() {
 fn the_joint_catch_up_spares_last_resort_steps() {
     let rig = Rig::load("default").unwrap();
     let rows = fly_scenario(PUSH_LEFT, "classical-3rd");
-    let mut limiter = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, 1.0 / SIM_HZ);
-    limiter.reset(&rig, &rows[0].command);
-    for r in &rows[1..] {
-        assert_eq!(
-            limiter.apply(&rig, &r.command).pose,
-            r.pose,
-            "at {} s",
-            r.t_s
-        );
-    }
+    let limiter = replayed_limiter(&rig, &rows, "classical-3rd");
     eprintln!(
         "last-resort steps {}, joint catch-up steps {}",
         limiter.hard_steps, limiter.joint_steps

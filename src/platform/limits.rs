@@ -1029,20 +1029,18 @@ impl WorkspaceLimiter {
         // The joint catch-up (`along_the_lag`): the lag `e` as one vector, rotations weighted
         // by the largest top-joint radius, closed by the braking law of its length and shared
         // among the DOFs in proportion, so the pose closes it along a straight line.
-        let weight = |i: usize| {
-            if i < 3 {
-                1.0
-            } else {
-                self.top_radius_m.max(0.1)
-            }
-        };
-        let lag_length = (0..6)
-            .map(|i| ((r_prev[i] - q[i]) * weight(i)).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let joint_closing = (self.bounds.catch_up_accel[0] * lag_length)
-            .sqrt()
-            .min(lag_length / POSITION_TIME_S);
+        // Only computed on that retry: `(lag length, its closing speed)`.
+        let joint = along_the_lag.then(|| {
+            let radius = self.top_radius_m.max(0.1);
+            let lag_length = (0..6)
+                .map(|i| ((r_prev[i] - q[i]) * if i < 3 { 1.0 } else { radius }).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let closing = (self.bounds.catch_up_accel[0] * lag_length)
+                .sqrt()
+                .min(lag_length / POSITION_TIME_S);
+            (lag_length, closing)
+        });
         let next: [f64; 6] = std::array::from_fn(|i| {
             let e = r[i] - q[i];
             let v = self.velocity[i];
@@ -1063,10 +1061,9 @@ impl WorkspaceLimiter {
             // so a pose a hair behind it sped up to 1 + Δt/τ_p times its velocity, a kink).
             let lag = r_prev[i] - q[i];
             let ac = self.bounds.catch_up_accel[i];
-            let closing = if along_the_lag && lag_length > 0.0 {
-                joint_closing * lag.abs() / lag_length
-            } else {
-                (ac * lag.abs()).sqrt().min(lag.abs() / POSITION_TIME_S)
+            let closing = match joint {
+                Some((length, closing)) if length > 0.0 => closing * lag.abs() / length,
+                _ => (ac * lag.abs()).sqrt().min(lag.abs() / POSITION_TIME_S),
             };
             // The target's own acceleration over this step is fed forward, so a DOF that
             // leaves the target (a lag of a hair from the leg-speed saturation is enough)

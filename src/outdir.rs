@@ -43,16 +43,26 @@ fn is_output_name(name: &str) -> bool {
                 .any(|ext| name.len() > ext.len() && name.ends_with(ext)))
 }
 
-/// Files the run creates: readable by everyone, as `File::create` makes them (the umask
-/// applies); the temporary-file default would be owner-only.
-fn builder<'a>(prefix: &'a str, suffix: &'a str) -> tempfile::Builder<'a, 'a> {
+/// Unix mode of the files the run creates (`File::create`'s; the umask applies).
+const FILE_MODE: u32 = 0o666;
+
+/// Unix mode of the folders the run creates (`create_dir`'s; the umask applies): a folder
+/// needs its execute bits to be entered, so the files' mode would lock even its owner out.
+const FOLDER_MODE: u32 = 0o777;
+
+/// Files and folders the run creates: readable by everyone, as `File::create` and
+/// `create_dir` make them (the umask applies), with `mode` ([`FILE_MODE`] or
+/// [`FOLDER_MODE`]); the temporary-file default would be owner-only.
+fn builder<'a>(prefix: &'a str, suffix: &'a str, mode: u32) -> tempfile::Builder<'a, 'a> {
     let mut b = tempfile::Builder::new();
     b.prefix(prefix).suffix(suffix);
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        b.permissions(std::fs::Permissions::from_mode(0o666));
+        b.permissions(std::fs::Permissions::from_mode(mode));
     }
+    #[cfg(not(unix))]
+    let _ = mode;
     b
 }
 
@@ -94,7 +104,7 @@ impl OutDir {
             return Err(Error::internal(format!("`{name}` is written twice")));
         }
         let suffix = format!("-{name}");
-        let file = builder(".washout-", &suffix)
+        let file = builder(".washout-", &suffix, FILE_MODE)
             .tempfile_in(&self.dir)
             .map_err(|e| Error::internal(format!("{}: {e}", self.dir.display())))?;
         let path = file.into_temp_path();
@@ -115,7 +125,7 @@ impl OutDir {
         if !is_plain_name(name) || self.names().iter().any(|n| n == name) {
             return Err(Error::internal(format!("`{name}` cannot be staged")));
         }
-        let dir = builder(".washout-", &format!("-{name}"))
+        let dir = builder(".washout-", &format!("-{name}"), FOLDER_MODE)
             .tempdir_in(&self.dir)
             .map_err(|e| Error::internal(format!("{}: {e}", self.dir.display())))?;
         let path = dir.path().to_path_buf();
@@ -192,7 +202,9 @@ pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let mut file = builder(".washout-", "").tempfile_in(parent).map_err(io)?;
+    let mut file = builder(".washout-", "", FILE_MODE)
+        .tempfile_in(parent)
+        .map_err(io)?;
     file.write_all(bytes).map_err(io)?;
     file.persist(path).map_err(|e| io(e.error))?;
     Ok(())
@@ -317,6 +329,26 @@ mod tests {
             .permissions()
             .mode();
         assert_ne!(mode & 0o044, 0, "mode {mode:o}");
+    }
+
+    /// A staged folder must be enterable (its execute bits) by its owner and, as the umask
+    /// allows, by everyone: with the files' mode 0o666 it came out `drw-r--r--`, and every
+    /// non-root user's `figures` and `run --render` failed with "Permission denied".
+    #[cfg(unix)]
+    #[test]
+    fn staged_folders_can_be_entered_by_everyone_as_the_umask_allows() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
+        let frames = out.stage_dir("frames").unwrap();
+        std::fs::write(frames.join("a.png"), b"1").unwrap();
+        out.commit().unwrap();
+        let mode = std::fs::metadata(dir.path().join("frames"))
+            .unwrap()
+            .permissions()
+            .mode();
+        assert_eq!(mode & 0o700, 0o700, "mode {mode:o}");
+        assert_ne!(mode & 0o055, 0, "mode {mode:o}");
     }
 
     #[test]

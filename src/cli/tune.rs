@@ -42,12 +42,42 @@ pub struct TuneArgs {
     rate: f64,
 }
 
-fn split(list: &str) -> Vec<String> {
-    list.split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(String::from)
-        .collect()
+/// The entries of a comma-separated scenario list (none for an empty or blank list); an
+/// empty entry (`a,,b`) or one named twice is an error naming `flag`.
+fn split(list: &str, flag: &str) -> std::result::Result<Vec<String>, InputError> {
+    if list.trim().is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut names: Vec<String> = Vec::new();
+    for (i, entry) in list.split(',').map(str::trim).enumerate() {
+        if entry.is_empty() {
+            return Err(InputError::new(
+                flag,
+                format!("entry {} of `{list}` is empty", i + 1),
+            ));
+        }
+        if names.iter().any(|n| n == entry) {
+            return Err(InputError::new(flag, format!("`{entry}` is named twice")));
+        }
+        names.push(entry.to_string());
+    }
+    Ok(names)
+}
+
+/// The simulation rate for `tune`, which scores its flights at 100 Hz: at least that and a
+/// whole multiple of it.
+fn tune_rates(rate_hz: f64) -> std::result::Result<Rates, InputError> {
+    let ratio = rate_hz / 100.0;
+    if rate_hz.is_finite() && (ratio < 1.0 || (ratio - ratio.round()).abs() > 1e-9) {
+        return Err(InputError::new(
+            "--rate",
+            format!(
+                "tune scores its flights at 100 Hz: the simulation rate {rate_hz} Hz must be a \
+                 whole multiple of 100 Hz"
+            ),
+        ));
+    }
+    Rates::new(rate_hz, 100.0)
 }
 
 /// The preset's label: the stem of `--out`.
@@ -68,6 +98,14 @@ fn check_out(out: &Path) -> std::result::Result<(), InputError> {
             "is a folder; give the preset's file name",
         ));
     }
+    // The preset is written beside it and renamed over it: that would replace a device
+    // (`/dev/null`), a pipe or a socket with a plain file.
+    if out.exists() && !out.is_file() {
+        return Err(InputError::new(
+            place,
+            "exists and is not a regular file; give the preset's file name",
+        ));
+    }
     washout::cueing::params::check_label(&preset_label(out))
         .map_err(|why| InputError::new(&place, format!("names the preset's label: {why}")))?;
     let parent = match out.parent() {
@@ -82,7 +120,7 @@ fn check_out(out: &Path) -> std::result::Result<(), InputError> {
 }
 
 pub fn tune(args: TuneArgs) -> Result<ExitCode> {
-    let rates = Rates::new(args.rate, 100.0)?;
+    let rates = tune_rates(args.rate)?;
     let rig = Rig::load(&args.platform.platform)?;
     let model = AircraftModel::load(&args.aircraft.aircraft)?;
     let specs = parse_list(&args.cueing)?;
@@ -90,9 +128,17 @@ pub fn tune(args: TuneArgs) -> Result<ExitCode> {
         return Err(InputError::new("--cueing", "tune one algorithm at a time").into());
     };
     tune::check_tunable(base)?;
-    let (tune_names, holdout_names) = (split(&args.scenarios), split(&args.holdout));
+    let tune_names = split(&args.scenarios, "--scenarios")?;
+    let holdout_names = split(&args.holdout, "--holdout")?;
     if tune_names.is_empty() {
         return Err(InputError::new("--scenarios", "at least one scenario").into());
+    }
+    if let Some(both) = holdout_names.iter().find(|h| tune_names.contains(h)) {
+        return Err(InputError::new(
+            "--holdout",
+            format!("`{both}` is also a tuning scenario (--scenarios): it would not be held out"),
+        )
+        .into());
     }
     check_out(&args.out)?;
     eprintln!(

@@ -79,6 +79,14 @@ pub fn line_chart(
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (0.0, 1.0, -1.0, 1.0);
     }
+    // A range so wide that its span overflows (values near f64's limits) has no axis the
+    // plotting library can divide: refused, not drawn (it looped forever).
+    if !(x1 - x0).is_finite() || !(y1 - y0).is_finite() || !((y1 - y0) * 1.16).is_finite() {
+        return Err(format!(
+            "{}: values span {x0:e}…{x1:e} × {y0:e}…{y1:e}, too wide to plot",
+            path.display()
+        ));
+    }
     let pad = ((y1 - y0) * 0.08).max(1e-6);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 22))

@@ -127,6 +127,61 @@ fn neutral_error(
     )
 }
 
+/// Shares of the usable stroke `[leg_min + margin, leg_max − margin]` within which every leg
+/// must be at neutral: a neutral nearer a stroke end leaves the cueing almost no room on
+/// that side (with neutral at 13 % of the stroke the MPC's leg constraints exclude neutral
+/// and `classical` felt 40 m/s² spikes in `pull-up`; at 1.5 % the rig never moved).
+pub const NEUTRAL_STROKE_SHARE: (f64, f64) = (0.15, 0.85);
+
+/// Neutral must leave the cueing room: each leg within [`NEUTRAL_STROKE_SHARE`] of its usable
+/// stroke, and the limiter's smooth usage there below its knee (beyond it every command,
+/// however small, is scaled toward neutral).
+fn neutral_room(
+    c: &crate::config::Checker,
+    rig: &Rig,
+    lengths_m: &[f64; 6],
+) -> Result<(), InputError> {
+    let low = rig.leg_min_m + rig.leg_margin_m;
+    let usable = rig.leg_max_m - rig.leg_margin_m - low;
+    let (lo, hi) = NEUTRAL_STROKE_SHARE;
+    for (i, &len) in lengths_m.iter().enumerate() {
+        let share = (len - low) / usable;
+        if !(lo..=hi).contains(&share) {
+            return Err(c.error(
+                "neutral_height_m",
+                format!(
+                    "at neutral leg {} is {} m, at {:.0} % of its usable stroke {}…{} m: \
+                     washout needs neutral within {:.0}–{:.0} % of the stroke to cue both ways \
+                     (set neutral_height_m so the legs sit near mid-stroke, {} m, or check \
+                     leg_min_m and leg_max_m)",
+                    i + 1,
+                    Approx(len),
+                    100.0 * share,
+                    Num(low),
+                    Num(low + usable),
+                    100.0 * lo,
+                    100.0 * hi,
+                    Approx(0.5 * (rig.leg_min_m + rig.leg_max_m)),
+                ),
+            ));
+        }
+    }
+    let usage = super::limits::usage(rig, &crate::frames::Pose::NEUTRAL);
+    if usage >= super::limits::KNEE {
+        return Err(c.error(
+            "neutral_height_m",
+            format!(
+                "the neutral pose uses {} of the workspace (the joint angles and legs there), \
+                 beyond the limiter's knee {}: every command would be scaled toward neutral \
+                 (check the joint angle limits and neutral_height_m)",
+                Approx(usage),
+                Num(super::limits::KNEE)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn on_circle(radius: f64, azimuth_rad: f64) -> Vector3<f64> {
     Vector3::new(radius * azimuth_rad.cos(), radius * azimuth_rad.sin(), 0.0)
 }
@@ -268,9 +323,11 @@ impl Rig {
             top_joint_max_angle_rad: file.top_joint_max_angle_deg.to_radians(),
             pilot_head_m: Vector3::from(file.pilot_head_m),
         };
-        if let Err(why) = super::limits::check(&rig, &crate::frames::Pose::NEUTRAL) {
-            return Err(neutral_error(&c, &file, why));
-        }
+        let lengths = match super::limits::check(&rig, &crate::frames::Pose::NEUTRAL) {
+            Ok(lengths) => lengths,
+            Err(why) => return Err(neutral_error(&c, &file, why)),
+        };
+        neutral_room(&c, &rig, &lengths)?;
         Ok(rig)
     }
 }

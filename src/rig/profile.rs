@@ -200,6 +200,15 @@ impl Profile {
                         "the MOOG 6DOF2000E is driven over udp:HOST:PORT",
                     ));
                 }
+                // The base engages to its own neutral and parks itself (PARK): a soft start
+                // from the legs' minimum would begin 0.2 m from where the base is, in one frame.
+                if file.safety.park == crate::rig::safety::ParkPose::Minimum {
+                    return Err(c.error(
+                        "safety.park",
+                        "the MOOG 6DOF2000E engages to its own neutral and parks itself: \
+                         park = \"neutral\" (washout's soft start begins where the base is)",
+                    ));
+                }
                 None
             }
         };
@@ -253,6 +262,14 @@ impl Profile {
     /// The same profile sending to another transport (`--port`).
     pub fn with_transport(mut self, text: &str) -> Result<Self, InputError> {
         self.transport = TransportSpec::parse(text).map_err(|e| InputError::new("--port", e))?;
+        if self.protocol == Protocol::Moog6dof2000e
+            && !matches!(self.transport, TransportSpec::Udp { .. })
+        {
+            return Err(InputError::new(
+                "--port",
+                format!("`{text}`: the MOOG 6DOF2000E is driven over udp:HOST:PORT"),
+            ));
+        }
         Ok(self)
     }
 }
@@ -263,6 +280,24 @@ mod tests {
 
     fn err(text: &str) -> InputError {
         Profile::from_toml(&Source::new("x.toml", text)).unwrap_err()
+    }
+
+    /// A MOOG base engages to its own neutral: a profile that parks it at the legs' minimum
+    /// (its soft start began 0.2 m below the base, one frame) and a `--port` other than UDP
+    /// are refused.
+    #[test]
+    fn a_moog_profile_parks_at_neutral_and_speaks_udp_only() {
+        let moog = BUILT_IN
+            .iter()
+            .find(|(n, _)| *n == "moog-6dof2000e")
+            .unwrap()
+            .1;
+        assert!(moog.contains("park = \"neutral\""));
+        let e = err(&moog.replace("park = \"neutral\"", "park = \"minimum\""));
+        assert_eq!(e.field.as_deref(), Some("safety.park"), "{e}");
+        let p = Profile::load("moog-6dof2000e").unwrap();
+        let e = p.with_transport("serial:/dev/ttyUSB0").unwrap_err();
+        assert!(e.to_string().contains("--port"), "{e}");
     }
 
     #[test]

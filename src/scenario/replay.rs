@@ -39,6 +39,14 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
         .clone();
     let mut index = [0usize; 7];
     for (k, col) in REQUIRED.iter().enumerate() {
+        if headers.iter().filter(|h| h == col).count() > 1 {
+            return Err(InputError::new(
+                name,
+                "column named twice: which one holds the data is unclear",
+            )
+            .at_line(Some(1))
+            .field(*col));
+        }
         index[k] = headers.iter().position(|h| h == *col).ok_or_else(|| {
             InputError::new(name, "missing column")
                 .at_line(Some(1))
@@ -66,6 +74,27 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
                         .at_line(line)
                         .field(REQUIRED[k]),
                 );
+            }
+            // The live sources' bounds on a packet (10 g, 20 rad/s): beyond them a value is
+            // not motion (a unit or a column mix-up), and near f64's range it overflows the
+            // scores and plots.
+            let bound = match k {
+                0 => f64::INFINITY,
+                1..=3 => crate::sources::MAX_SPECIFIC_FORCE_MPS2,
+                _ => crate::sources::MAX_RATE_RADPS,
+            };
+            if x.abs() > bound {
+                let unit = if k <= 3 { "m/s²" } else { "rad/s" };
+                return Err(InputError::new(
+                    name,
+                    format!(
+                        "value {} {unit} is beyond the ±{} {unit} a recording may carry",
+                        Num(x),
+                        Num(bound)
+                    ),
+                )
+                .at_line(line)
+                .field(REQUIRED[k]));
             }
             v[k] = x;
         }
@@ -185,6 +214,44 @@ mod tests {
         assert_eq!(
             parse("m.csv", text).unwrap_err().field.as_deref(),
             Some("f_y_mps2")
+        );
+    }
+
+    /// Values far beyond any aircraft's motion (a finite 1e308 overflowed the scores to inf
+    /// and hung `compare`'s plots) and a column named twice are errors naming the place.
+    #[test]
+    fn absurd_values_and_doubled_columns_are_refused() {
+        let head = "t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n";
+        let e = parse(
+            "huge.csv",
+            &format!("{head}0,0,0,-9.8,0,0,0\n0.5,-1e308,0,-9.8,0,0,0\n1,0,0,-9.8,0,0,0\n"),
+        )
+        .unwrap_err();
+        assert_eq!(
+            (e.line, e.field.as_deref()),
+            (Some(3), Some("f_x_mps2")),
+            "{e}"
+        );
+        let e = parse(
+            "spin.csv",
+            &format!("{head}0,0,0,-9.8,0,0,0\n0.5,0,0,-9.8,0,0,25\n"),
+        )
+        .unwrap_err();
+        assert_eq!(
+            (e.line, e.field.as_deref()),
+            (Some(3), Some("r_radps")),
+            "{e}"
+        );
+        // 10 g and 20 rad/s themselves pass.
+        let ok = format!("{head}0,0,0,-9.8,0,0,0\n0.5,100,-100,-9.8,20,-20,0\n");
+        assert_eq!(parse("edge.csv", &ok).unwrap().len(), 2);
+        let doubled = "t_s,f_x_mps2,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n\
+                       0,0,5,0,-9.8,0,0,0\n1,0,5,0,-9.8,0,0,0\n";
+        let e = parse("twice.csv", doubled).unwrap_err();
+        assert_eq!(
+            (e.line, e.field.as_deref()),
+            (Some(1), Some("f_x_mps2")),
+            "{e}"
         );
     }
 }

@@ -106,10 +106,12 @@ pub const GENERIC_FIELDS: [&str; 7] = [
 
 /// Decode one line of `protocols/washout.xml`: `t,ax,ay,az,p,q,r` (s, ft/s², rad/s),
 /// comma-separated, optionally ending in a newline. Several lines in one datagram: the last
-/// complete one counts.
+/// complete one (ended by a newline) counts; text after the last newline is an unfinished
+/// line and is ignored, unless the datagram has no newline at all (one unterminated line).
 pub fn decode_generic_line(datagram: &[u8]) -> Result<LiveSample, DecodeError> {
     let text = std::str::from_utf8(datagram).map_err(|_| DecodeError::Malformed)?;
-    let line = text
+    let complete = text.rfind('\n').map_or(text, |end| &text[..end]);
+    let line = complete
         .split(['\n', '\r'])
         .rfind(|l| !l.trim().is_empty())
         .ok_or(DecodeError::Malformed)?;
@@ -238,6 +240,11 @@ mod tests {
         assert_eq!(s.motion.rates_radps, Vector3::new(0.01, -0.02, 0.03));
         let two = decode_generic_line(b"1,0,0,-32,0,0,0\n2,0,0,-32,0,0,0.5\n").unwrap();
         assert_eq!(two.sim_time_s, Some(2.0));
+        // An unfinished line after the last newline (a cut datagram: `1.5` of `1.5e-3`) is
+        // not used; the complete one before it is.
+        let cut = decode_generic_line(b"1,0,0,-32,0,0,0.0015\n2,0,0,-32,0,0,1.5").unwrap();
+        assert_eq!(cut.sim_time_s, Some(1.0));
+        assert_eq!(cut.motion.rates_radps.z, 0.0015);
         for bad in [
             &b""[..],
             b"\n",

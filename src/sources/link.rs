@@ -4,7 +4,7 @@
 
 use super::flightgear::{decode_generic_line, decode_native_fdm};
 use super::xplane::{DATAREFS, RrefValues, rref_request};
-use super::{DecodeError, LiveSample, LiveSource};
+use super::{DecodeError, LiveSample, LiveSource, plausible};
 use crate::cueing::MotionSample;
 use crate::error::InputError;
 use std::net::{SocketAddr, UdpSocket};
@@ -197,15 +197,21 @@ impl Drop for LiveLink {
     }
 }
 
+/// Receive buffer (bytes): the largest UDP payload fits, so no datagram is cut short (a
+/// 2048-byte buffer cut a long generic-protocol datagram mid-number and the cut value was
+/// used); one that fills it anyway is counted as malformed.
+const DATAGRAM_BYTES: usize = 65_536;
+
 /// Receive datagrams until `stop`; one fixed buffer, no allocation per packet.
 fn receive(socket: UdpSocket, protocol: Protocol, tx: mpsc::Sender<Packet>, stop: Arc<AtomicBool>) {
-    let mut buf = [0u8; 2048];
+    let mut buf = vec![0u8; DATAGRAM_BYTES];
     while !stop.load(Ordering::Relaxed) {
         let Ok((n, _from)) = socket.recv_from(&mut buf) else {
             continue;
         };
         let at = Instant::now();
         let decoded = match protocol {
+            _ if n >= DATAGRAM_BYTES => Err(DecodeError::Malformed),
             Protocol::NativeFdm => decode_native_fdm(&buf[..n]),
             Protocol::Generic => decode_generic_line(&buf[..n]),
         };
@@ -236,12 +242,17 @@ fn receive_xplane(
     subscribe(XPLANE_RATE_HZ);
     let (mut last_reply, mut last_subscribe) = (Instant::now(), Instant::now());
     let mut values = RrefValues::default();
-    let mut buf = [0u8; 2048];
+    let mut buf = vec![0u8; DATAGRAM_BYTES];
     while !stop.load(Ordering::Relaxed) {
-        if let Ok((n, from)) = socket.recv_from(&mut buf)
-            && from.ip() == remote.ip()
-        {
+        if let Ok((n, from)) = socket.recv_from(&mut buf) {
             let at = Instant::now();
+            // Not from the X-Plane subscribed to, or cut short: counted, not used.
+            if from.ip() != remote.ip() || n >= DATAGRAM_BYTES {
+                if tx.send((at, Err(DecodeError::Malformed))).is_err() {
+                    break;
+                }
+                continue;
+            }
             last_reply = at;
             let decoded = match values.update(&buf[..n]) {
                 Ok(()) => values.sample(),
@@ -275,12 +286,13 @@ fn replay(samples: Vec<(f64, MotionSample)>, tx: mpsc::Sender<Packet>, stop: Arc
             }
             std::thread::sleep((due - Instant::now()).min(Duration::from_millis(5)));
         }
-        let sample = LiveSample {
+        // The same checks as a packet's, so the replay is the live path.
+        let sample = plausible(LiveSample {
             sim_time_s: Some(t),
             motion,
             flight: None,
-        };
-        if tx.send((Instant::now(), Ok(sample))).is_err() {
+        });
+        if tx.send((Instant::now(), sample)).is_err() {
             return;
         }
     }

@@ -50,6 +50,11 @@ pub struct LiveStats {
     pub duplicate: u64,
     /// Samples older than the last one.
     pub out_of_order: u64,
+    /// Times the simulator's clock started again: a sample older than the last one that
+    /// arrives after the last one went stale (no sample used for longer than the timeout) is
+    /// a new session (the simulator restarted, a replay looped, or one absurd time stamp got
+    /// through) and is used; dropping it as out of order locked the source out for good.
+    pub clock_restarts: u64,
     /// Flight time of the newest accepted sample (s).
     pub last_arrival_s: Option<f64>,
 }
@@ -99,7 +104,14 @@ impl LiveSource {
         if let Some((_, last)) = &self.held {
             match (sample.sim_time_s, last.sim_time_s) {
                 (Some(t), Some(t_last)) if t == t_last => return self.stats.duplicate += 1,
-                (Some(t), Some(t_last)) if t < t_last => return self.stats.out_of_order += 1,
+                (Some(t), Some(t_last)) if t < t_last => {
+                    let stale =
+                        arrival_s - self.held.map_or(arrival_s, |(a, _)| a) > self.timing.timeout_s;
+                    if !stale {
+                        return self.stats.out_of_order += 1;
+                    }
+                    self.stats.clock_restarts += 1;
+                }
                 (None, _) if bits(&sample.motion) == bits(&last.motion) => {
                     return self.stats.duplicate += 1;
                 }
@@ -204,6 +216,24 @@ mod tests {
             (2, 2, 1, 1, 1)
         );
         assert_eq!(st.dropped(), 5);
+    }
+
+    /// A clock that starts again (a restarted simulator, or one absurd time stamp far ahead)
+    /// is dropped as out of order only while the last sample is fresh: once it is stale the
+    /// older time starts a new session, so the source is not locked out for good.
+    #[test]
+    fn a_clock_that_starts_again_after_a_pause_is_a_new_session() {
+        let timing = LiveTiming::default();
+        let mut s = LiveSource::new("test", timing);
+        s.push(0.0, sample(Some(9.9e9), 1.0));
+        s.push(0.01, sample(Some(5.0), 2.0));
+        assert_eq!((s.stats().out_of_order, s.stats().clock_restarts), (1, 0));
+        let later = 0.01 + timing.timeout_s + 0.01;
+        s.push(later, sample(Some(5.01), 3.0));
+        s.push(later + 0.01, sample(Some(5.02), 4.0));
+        let st = s.stats();
+        assert_eq!((st.accepted, st.clock_restarts, st.out_of_order), (3, 1, 1));
+        assert_eq!(s.held.unwrap().1.motion.specific_force_mps2.x, 4.0);
     }
 
     #[test]

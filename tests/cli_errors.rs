@@ -697,3 +697,40 @@ fn a_render_run_without_a_session_prints_no_error_lines() {
         .collect();
     assert!(bad.is_empty(), "error lines in a successful run: {bad:?}");
 }
+
+/// `tune`'s lists and output are checked before any flight: an empty entry, a scenario named
+/// twice or both tuned on and held out, a `--out` that is not a regular file (renaming the
+/// preset over `/dev/null` replaced the device) and a rate tune cannot score at.
+#[test]
+fn tune_refuses_bad_lists_outputs_and_rates_up_front() {
+    let dir = temp_dir("tune-args");
+    let preset = dir.join("p.toml").display().to_string();
+    let out = dir.join("none");
+    for (args, needles) in [
+        (
+            vec!["--scenarios", "throttle-step,,descent", "--out", &preset],
+            vec!["--scenarios", "entry 2", "empty"],
+        ),
+        (
+            vec!["--scenarios", "descent,descent", "--out", &preset],
+            vec!["--scenarios", "named twice"],
+        ),
+        (
+            vec!["--scenarios", "descent", "--holdout", "descent", "--out", &preset],
+            vec!["--holdout", "also a tuning scenario"],
+        ),
+        (
+            vec!["--scenarios", "descent", "--out", "/dev/null"],
+            vec!["/dev/null", "not a regular file"],
+        ),
+        (
+            vec!["--scenarios", "descent", "--rate", "50", "--out", &preset],
+            vec!["--rate", "multiple of 100 Hz"],
+        ),
+    ] {
+        let mut all = vec!["tune", "--iterations", "1", "--starts", "1"];
+        all.extend(args);
+        expect_input_error(&all, &needles, &out);
+    }
+    assert!(!dir.join("p.toml").exists());
+}

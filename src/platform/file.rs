@@ -331,3 +331,39 @@ impl Rig {
         Ok(rig)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_line(key: &str, value: &str) -> String {
+        BUILT_IN[0]
+            .1
+            .lines()
+            .map(|l| {
+                if l.starts_with(&format!("{key} =")) {
+                    format!("{key} = {value}")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    /// A neutral near a stroke end is refused naming `neutral_height_m`: at 2 % of the stroke
+    /// (`leg_max_m = 10`) the rig never moved, at 12 % (`leg_min_m = 0.83`) the MPC's leg
+    /// constraints excluded neutral; 18 % (`leg_min_m = 0.82`) is accepted.
+    #[test]
+    fn neutral_must_leave_room_both_ways() {
+        for (key, value) in [("leg_max_m", "10"), ("leg_min_m", "0.83")] {
+            let text = with_line(key, value);
+            let e = Rig::from_toml(&Source::new("p.toml", &text)).unwrap_err();
+            assert_eq!(e.field.as_deref(), Some("neutral_height_m"), "{e}");
+            assert!(e.message.contains("% of its usable stroke"), "{e}");
+        }
+        let ok = with_line("leg_min_m", "0.82");
+        assert!(Rig::from_toml(&Source::new("p.toml", &ok)).is_ok());
+        assert!(Rig::from_toml(&Source::new("p.toml", BUILT_IN[0].1)).is_ok());
+    }
+}

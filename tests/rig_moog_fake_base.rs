@@ -149,3 +149,47 @@ fn an_estop_fault_is_latched_and_parks() {
             .any(|c| c.to == RigState::EStop && c.why.contains("0x8000"))
     );
 }
+
+/// A source timeout parks the base: washout's park (neutral), then PARK, and no soft start
+/// while no motion comes (it used to engage again at once with no motion, in a loop, and
+/// never sent PARK); fresh motion then engages it again from IDLE.
+#[test]
+fn a_source_timeout_parks_the_base_until_motion_returns() {
+    let rig = Rig::load("default").unwrap();
+    let base = FakeMotionBase::start("127.0.0.1:0".parse().unwrap(), 0.3).unwrap();
+    let mut out = output(&base, &rig);
+    out.engage().unwrap();
+    run(&mut out, &rig, 5.0, true, |o| {
+        o.state() == RigState::Engaged
+    });
+    assert_eq!(out.state(), RigState::Engaged);
+    // The source stops: 4 s without motion.
+    run(&mut out, &rig, 4.0, false, |_| false);
+    assert_eq!(out.state(), RigState::Parked, "{:?}", out.moog_status());
+    let starts = |o: &RigOutput| {
+        o.safety()
+            .log()
+            .iter()
+            .filter(|c| c.to == RigState::Starting)
+            .count()
+    };
+    assert_eq!(starts(&out), 1, "no soft start without motion: {:?}", out.safety().log());
+    assert_eq!(
+        out.moog_status().and_then(|(s, _)| s),
+        Some(MachineState::Idle),
+        "the base parked"
+    );
+    // Motion returns: the live loop's say-so engages the base again.
+    out.engage().unwrap();
+    run(&mut out, &rig, 6.0, true, |o| {
+        o.state() == RigState::Engaged
+    });
+    assert_eq!(out.state(), RigState::Engaged);
+    out.park_and_close("test end");
+    run(&mut out, &rig, 5.0, false, RigOutput::finished);
+    let log = base.log();
+    assert!(log.violations.is_empty(), "{:?}", log.violations);
+    let mcws: Vec<u32> = log.commands.iter().map(|(c, _)| c.mcw).collect();
+    assert!(mcws.iter().filter(|m| **m == MCW_PARK).count() >= 2, "PARK on the timeout");
+    assert!(mcws.iter().filter(|m| **m == MCW_ENGAGE).count() >= 2);
+}

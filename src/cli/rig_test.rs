@@ -155,15 +155,19 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
     let mut segment = None;
     let mut ending = false;
     let mut deadline: Option<u64> = None;
+    // Why the sweep ended before it was complete (None: it completed).
+    let mut cut_short: Option<String> = None;
     let limit = (output.profile().safety.park_s + 10.0) / dt;
     for n in 0u64.. {
         wait_for_frame(start, n, dt);
         if !ending {
             if estop.load(Ordering::Relaxed) {
                 output.estop("Enter pressed (E-stop)");
+                cut_short = Some("E-stop (Enter)".into());
                 ending = true;
             } else if stop.load(Ordering::Relaxed) {
                 output.park_and_close("SIGINT/SIGTERM");
+                cut_short = Some("interrupted (SIGINT/SIGTERM)".into());
                 ending = true;
             }
         }
@@ -189,11 +193,17 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
             }
         } else if output.state() == RigState::Connected && n as f64 * dt > 10.0 {
             output.park_and_close("the rig did not engage within 10 s");
+            cut_short = Some(match output.moog_status() {
+                Some((None, _)) => "the rig did not engage within 10 s (the base never answered)"
+                    .into(),
+                _ => "the rig did not engage within 10 s".into(),
+            });
             ending = true;
             None
         } else if output.state().is_moving_live() || output.state() == RigState::Connected {
             Some(sweep.neutral_m())
         } else {
+            cut_short = Some(format!("the rig left the sweep ({})", output.state()));
             ending = true;
             None
         };
@@ -217,5 +227,12 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
         }
     }
     hold_at_park(&mut output, HOLD_AT_PARK_S);
-    finish(&output, "rig-test")
+    let code = finish(&output, "rig-test")?;
+    match cut_short {
+        // Nothing, or only part, was tested: not a success.
+        Some(why) => Err(Error::internal(format!(
+            "the sweep did not complete: {why}"
+        ))),
+        None => Ok(code),
+    }
 }

@@ -203,13 +203,22 @@ impl RigOutput {
                 }
             }
             if self.want_engage
+                && live_m.is_some()
                 && m.client.engaged()
                 && matches!(self.safety.state(), RigState::Connected | RigState::Parked)
             {
                 let _ = self.safety.engage();
             }
         }
+        let was_live = self.safety.state().is_moving_live();
         let legs = self.safety.step(dt, live_m);
+        // The layer left live motion by itself (the source timed out, or the live legs were
+        // not finite): the say-so to engage is spent, so a MOOG base is parked (PARK) instead
+        // of being engaged again at once with no motion, in a loop; fresh motion engages
+        // again through [`RigOutput::engage`].
+        if was_live && !self.safety.state().is_moving_live() {
+            self.want_engage = false;
+        }
         self.legs_m = legs;
         match (&mut self.moog, &self.profile.template) {
             (Some(m), _) => {

@@ -716,7 +716,14 @@ fn tune_refuses_bad_lists_outputs_and_rates_up_front() {
             vec!["--scenarios", "named twice"],
         ),
         (
-            vec!["--scenarios", "descent", "--holdout", "descent", "--out", &preset],
+            vec![
+                "--scenarios",
+                "descent",
+                "--holdout",
+                "descent",
+                "--out",
+                &preset,
+            ],
             vec!["--holdout", "also a tuning scenario"],
         ),
         (

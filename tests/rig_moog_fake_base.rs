@@ -173,7 +173,12 @@ fn a_source_timeout_parks_the_base_until_motion_returns() {
             .filter(|c| c.to == RigState::Starting)
             .count()
     };
-    assert_eq!(starts(&out), 1, "no soft start without motion: {:?}", out.safety().log());
+    assert_eq!(
+        starts(&out),
+        1,
+        "no soft start without motion: {:?}",
+        out.safety().log()
+    );
     assert_eq!(
         out.moog_status().and_then(|(s, _)| s),
         Some(MachineState::Idle),
@@ -190,6 +195,9 @@ fn a_source_timeout_parks_the_base_until_motion_returns() {
     let log = base.log();
     assert!(log.violations.is_empty(), "{:?}", log.violations);
     let mcws: Vec<u32> = log.commands.iter().map(|(c, _)| c.mcw).collect();
-    assert!(mcws.iter().filter(|m| **m == MCW_PARK).count() >= 2, "PARK on the timeout");
+    assert!(
+        mcws.iter().filter(|m| **m == MCW_PARK).count() >= 2,
+        "PARK on the timeout"
+    );
     assert!(mcws.iter().filter(|m| **m == MCW_ENGAGE).count() >= 2);
 }

@@ -194,8 +194,9 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
         } else if output.state() == RigState::Connected && n as f64 * dt > 10.0 {
             output.park_and_close("the rig did not engage within 10 s");
             cut_short = Some(match output.moog_status() {
-                Some((None, _)) => "the rig did not engage within 10 s (the base never answered)"
-                    .into(),
+                Some((None, _)) => {
+                    "the rig did not engage within 10 s (the base never answered)".into()
+                }
                 _ => "the rig did not engage within 10 s".into(),
             });
             ending = true;

@@ -133,7 +133,8 @@ impl LiveLink {
         let (thread, description) = match spec.clone() {
             SourceSpec::FlightGear(protocol, addr) => {
                 let socket = bind(addr, "--source")?;
-                let description = format!("listening on {addr} ({protocol:?})");
+                let bound = socket.local_addr().map_or(addr, |a| a);
+                let description = format!("listening on {bound} ({protocol:?})");
                 let handle = std::thread::spawn(move || receive(socket, protocol, tx, thread_stop));
                 (handle, description)
             }
@@ -202,19 +203,33 @@ impl Drop for LiveLink {
 /// used); one that fills it anyway is counted as malformed.
 const DATAGRAM_BYTES: usize = 65_536;
 
+/// While the sender of the last well-formed packet was heard from this recently, packets from
+/// any other address are counted as [`DecodeError::ForeignSender`] and not used: two
+/// simulators (or two copies of one) sending to the port were mixed packet by packet (0 and
+/// 90 m/s² alternating every 10 ms). After this long without it, a new sender takes over (a
+/// restarted simulator sends from a new port).
+const SENDER_LOCK: Duration = Duration::from_secs(1);
+
 /// Receive datagrams until `stop`; one fixed buffer, no allocation per packet.
 fn receive(socket: UdpSocket, protocol: Protocol, tx: mpsc::Sender<Packet>, stop: Arc<AtomicBool>) {
     let mut buf = vec![0u8; DATAGRAM_BYTES];
+    let mut sender: Option<(SocketAddr, Instant)> = None;
     while !stop.load(Ordering::Relaxed) {
-        let Ok((n, _from)) = socket.recv_from(&mut buf) else {
+        let Ok((n, from)) = socket.recv_from(&mut buf) else {
             continue;
         };
         let at = Instant::now();
+        let foreign = sender
+            .is_some_and(|(addr, heard)| addr != from && at.duration_since(heard) < SENDER_LOCK);
         let decoded = match protocol {
+            _ if foreign => Err(DecodeError::ForeignSender),
             _ if n >= DATAGRAM_BYTES => Err(DecodeError::Malformed),
             Protocol::NativeFdm => decode_native_fdm(&buf[..n]),
             Protocol::Generic => decode_generic_line(&buf[..n]),
         };
+        if decoded.is_ok() {
+            sender = Some((from, at));
+        }
         if tx.send((at, decoded)).is_err() {
             return;
         }
@@ -247,8 +262,15 @@ fn receive_xplane(
         if let Ok((n, from)) = socket.recv_from(&mut buf) {
             let at = Instant::now();
             // Not from the X-Plane subscribed to, or cut short: counted, not used.
-            if from.ip() != remote.ip() || n >= DATAGRAM_BYTES {
-                if tx.send((at, Err(DecodeError::Malformed))).is_err() {
+            let refused = if from.ip() != remote.ip() {
+                Some(DecodeError::ForeignSender)
+            } else if n >= DATAGRAM_BYTES {
+                Some(DecodeError::Malformed)
+            } else {
+                None
+            };
+            if let Some(why) = refused {
+                if tx.send((at, Err(why))).is_err() {
                     break;
                 }
                 continue;
@@ -330,5 +352,40 @@ mod tests {
             let e = SourceSpec::parse(bad, None).unwrap_err();
             assert!(e.to_string().contains("--source"), "{bad}: {e}");
         }
+    }
+
+    /// Two senders on one port: the first one's packets are used, the second's are counted
+    /// as from a second sender and never reach the cueing (they were mixed packet by
+    /// packet: 0 and 90 m/s² alternating).
+    #[test]
+    fn a_second_sender_is_counted_and_not_used() {
+        let port = UdpSocket::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let addr: SocketAddr = format!("127.0.0.1:{port}").parse().unwrap();
+        let link = LiveLink::open(&SourceSpec::FlightGear(Protocol::Generic, addr)).unwrap();
+        let (a, b) = (
+            UdpSocket::bind("127.0.0.1:0").unwrap(),
+            UdpSocket::bind("127.0.0.1:0").unwrap(),
+        );
+        for k in 0..20 {
+            let t = 1.0 + f64::from(k) * 0.01;
+            a.send_to(format!("{t},0,0,-32.174,0,0,0\n").as_bytes(), addr)
+                .unwrap();
+            b.send_to(
+                format!("{},295,0,-32.174,0,0,0\n", t + 0.005).as_bytes(),
+                addr,
+            )
+            .unwrap();
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        std::thread::sleep(Duration::from_millis(150));
+        let mut source = LiveSource::new("test", crate::sources::LiveTiming::default());
+        link.drain_into(&mut source, Instant::now());
+        let st = source.stats();
+        assert_eq!((st.accepted, st.foreign), (20, 20), "{st:?}");
+        assert_eq!(st.dropped(), 20);
     }
 }

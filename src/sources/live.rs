@@ -50,6 +50,8 @@ pub struct LiveStats {
     pub duplicate: u64,
     /// Samples older than the last one.
     pub out_of_order: u64,
+    /// Packets from a second sender while the first is heard from.
+    pub foreign: u64,
     /// Times the simulator's clock started again: a sample older than the last one that
     /// arrives after the last one went stale (no sample used for longer than the timeout) is
     /// a new session (the simulator restarted, a replay looped, or one absurd time stamp got
@@ -62,7 +64,7 @@ pub struct LiveStats {
 impl LiveStats {
     /// Every dropped packet.
     pub fn dropped(&self) -> u64 {
-        self.malformed + self.absurd + self.duplicate + self.out_of_order
+        self.malformed + self.absurd + self.duplicate + self.out_of_order + self.foreign
     }
 }
 
@@ -100,6 +102,7 @@ impl LiveSource {
             Ok(s) => s,
             Err(DecodeError::Malformed) => return self.stats.malformed += 1,
             Err(DecodeError::Absurd) => return self.stats.absurd += 1,
+            Err(DecodeError::ForeignSender) => return self.stats.foreign += 1,
         };
         if let Some((_, last)) = &self.held {
             match (sample.sim_time_s, last.sim_time_s) {

@@ -53,6 +53,10 @@ pub enum DecodeError {
     /// A value is non-finite or beyond the absurd bounds.
     #[error("non-finite or absurd value")]
     Absurd,
+    /// From another sender than the one the link listens to (a second simulator sending to
+    /// the same port; for X-Plane, not the address subscribed to).
+    #[error("from a second sender")]
+    ForeignSender,
 }
 
 /// Check a decoded sample: every component finite and within the absurd bounds.

@@ -125,6 +125,31 @@ impl OutDir {
         if !is_plain_name(name) || self.names().iter().any(|n| n == name) {
             return Err(Error::internal(format!("`{name}` cannot be staged")));
         }
+        // The folder replaces an earlier one of that name at commit: refused up front where
+        // that is not a folder, or holds anything washout does not write (it was deleted
+        // with the rest without a word).
+        let existing = self.dir.join(name);
+        if existing.exists() {
+            let place = format!("--out {}", self.dir.display());
+            if !existing.is_dir() {
+                return Err(InputError::new(
+                    place,
+                    format!("`{name}` there is not a folder: washout writes its `{name}/` there"),
+                )
+                .into());
+            }
+            if let Some(foreign) = foreign_entry(&existing, 0) {
+                return Err(InputError::new(
+                    place,
+                    format!(
+                        "`{name}/` there holds {} that washout did not write; the rerun \
+                         replaces the whole folder: move it or choose another --out",
+                        foreign.display()
+                    ),
+                )
+                .into());
+            }
+        }
         let dir = builder(".washout-", &format!("-{name}"), FOLDER_MODE)
             .tempdir_in(&self.dir)
             .map_err(|e| Error::internal(format!("{}: {e}", self.dir.display())))?;
@@ -191,6 +216,39 @@ impl OutDir {
         }
         Ok(written)
     }
+}
+
+/// The first entry under `dir` that washout does not write into a staged folder (anything
+/// but `.png`, `.csv` and `.md` files and folders of them, four levels deep at most).
+fn foreign_entry(dir: &Path, depth: usize) -> Option<PathBuf> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(_) => return Some(dir.to_path_buf()),
+    };
+    for entry in entries {
+        let Ok(entry) = entry else {
+            return Some(dir.to_path_buf());
+        };
+        let path = entry.path();
+        let name = entry.file_name().to_string_lossy().to_string();
+        let kind = entry.file_type().ok();
+        let ours = match kind {
+            Some(k) if k.is_dir() => depth < 4 && is_plain_name(&name),
+            Some(k) if k.is_file() => {
+                is_output_name(&name) || (name.starts_with(".washout-") && !name.contains('/'))
+            }
+            _ => false,
+        };
+        if !ours {
+            return Some(path);
+        }
+        if kind.is_some_and(|k| k.is_dir())
+            && let Some(f) = foreign_entry(&path, depth + 1)
+        {
+            return Some(f);
+        }
+    }
+    None
 }
 
 /// Write `bytes` to the file `path` through a temporary file beside it, renamed into place
@@ -349,6 +407,28 @@ mod tests {
             .mode();
         assert_eq!(mode & 0o700, 0o700, "mode {mode:o}");
         assert_ne!(mode & 0o055, 0, "mode {mode:o}");
+    }
+
+    /// A staged folder replaces an earlier one of its name only when that holds nothing but
+    /// what washout writes; a note left in it, or a file of that name, is refused up front
+    /// (the note was deleted with the folder).
+    #[test]
+    fn a_staged_folder_does_not_replace_files_washout_did_not_write() {
+        let dir = tempfile::tempdir().unwrap();
+        let figures = dir.path().join("seed-figures");
+        std::fs::create_dir_all(figures.join("sub")).unwrap();
+        std::fs::write(figures.join("sub").join("a.png"), b"1").unwrap();
+        let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
+        out.stage_dir("seed-figures").unwrap();
+        out.commit().unwrap();
+        std::fs::write(figures.join("notes.txt"), b"mine").unwrap();
+        let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
+        let e = out.stage_dir("seed-figures").unwrap_err().to_string();
+        assert!(e.contains("notes.txt"), "{e}");
+        assert!(figures.join("notes.txt").exists());
+        std::fs::write(dir.path().join("frames"), b"a file").unwrap();
+        let e = out.stage_dir("frames").unwrap_err().to_string();
+        assert!(e.contains("not a folder"), "{e}");
     }
 
     #[test]

@@ -60,7 +60,7 @@ pub fn compare(args: CompareArgs) -> Result<ExitCode> {
             (None, Some(path)) => {
                 let name = path.display().to_string();
                 (
-                    Box::new(super::cue::load_recording(&path)?),
+                    Box::new(super::cue::load_recording(&path, rates.dt_s())?),
                     name.clone(),
                     format!("recorded motion `{name}`"),
                     Vec::new(),

@@ -29,15 +29,31 @@ pub struct CueArgs {
     rates: RateArgs,
 }
 
-/// A recording as a motion source.
-pub fn load_recording(path: &std::path::Path) -> std::result::Result<RecordedSource, InputError> {
+/// A recording as a motion source for the simulation step `dt_s` (s). Samples closer than a
+/// step to the one before are not seen by the interpolation onto the steps: how many is
+/// printed (a recording faster than `--rate` would otherwise lose its peaks without a word).
+pub fn load_recording(
+    path: &std::path::Path,
+    dt_s: f64,
+) -> std::result::Result<RecordedSource, InputError> {
     let name = path.display().to_string();
-    Ok(RecordedSource::new(name, replay::load(path)?))
+    let samples = replay::load(path)?;
+    let unseen = replay::samples_within_a_step(&samples, dt_s);
+    if unseen > 0 {
+        eprintln!(
+            "washout: warning: {name}: {unseen} of {} samples lie between two simulation \
+             steps ({} s apart) with no step between their neighbours, so the interpolation \
+             onto the steps never sees them; give --rate at least the recording's rate",
+            samples.len(),
+            dt_s
+        );
+    }
+    Ok(RecordedSource::new(name, samples))
 }
 
 pub fn cue(args: CueArgs) -> Result<ExitCode> {
     let rates = args.rates.rates()?;
-    let source = load_recording(&args.input)?;
+    let source = load_recording(&args.input, rates.dt_s())?;
     let rig = Rig::load(&args.platform.platform)?;
     let specs = parse_list(&args.cueing.cueing)?;
     let mut out = OutDir::prepare(&args.out.out, "--out")?;

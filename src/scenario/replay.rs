@@ -26,6 +26,24 @@ pub fn load(path: &std::path::Path) -> Result<Vec<(f64, MotionSample)>, InputErr
     parse(&name, &text)
 }
 
+/// How many samples the linear interpolation onto the steps `t₀ + k·dt_s` passes over: a
+/// sample enters the steps' values only where a step lies between its neighbours, so in a
+/// recording faster than the steps the samples between two steps are never seen.
+pub fn samples_within_a_step(samples: &[(f64, MotionSample)], dt_s: f64) -> usize {
+    let Some(&(t0, _)) = samples.first() else {
+        return 0;
+    };
+    samples
+        .windows(3)
+        .filter(|w| {
+            // Steps in units of dt, snapped by 10⁻⁹ of a step so that round-off does not
+            // move a sample that sits on a step off it.
+            let (before, after) = ((w[0].0 - t0) / dt_s, (w[2].0 - t0) / dt_s);
+            (before + 1e-9).floor() + 1.0 >= after - 1e-9
+        })
+        .count()
+}
+
 /// Parse the CSV text; errors name the file, line and column.
 pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputError> {
     let mut reader = csv::ReaderBuilder::new()
@@ -253,5 +271,25 @@ mod tests {
             (Some(1), Some("f_x_mps2")),
             "{e}"
         );
+    }
+
+    /// In a recording twice as fast as the steps every other sample is passed over; at the
+    /// steps' own rate, or slower, none is.
+    #[test]
+    fn samples_between_steps_are_counted() {
+        let at = |t: f64| {
+            (
+                t,
+                MotionSample {
+                    specific_force_mps2: Vector3::new(0.0, 0.0, -9.8),
+                    rates_radps: Vector3::zeros(),
+                },
+            )
+        };
+        let fast: Vec<_> = (0..2001).map(|i| at(f64::from(i) / 2000.0)).collect();
+        assert_eq!(samples_within_a_step(&fast, 1e-3), 1000);
+        assert_eq!(samples_within_a_step(&fast, 0.5e-3), 0);
+        let slow: Vec<_> = (0..101).map(|i| at(f64::from(i) / 100.0)).collect();
+        assert_eq!(samples_within_a_step(&slow, 1e-3), 0);
     }
 }

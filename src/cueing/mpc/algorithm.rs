@@ -140,7 +140,10 @@ pub enum MpcError {
     #[error("MPC parameter {0}")]
     Parameter(String),
     /// The rig leaves no workspace box around neutral.
-    #[error("the rig leaves no workspace around neutral")]
+    #[error(
+        "no workspace around neutral for the MPC: the rig leaves none, or a workspace_share \
+         of 0 takes it away"
+    )]
     NoWorkspace,
 }
 
@@ -153,7 +156,7 @@ impl Mpc {
         }
         if !(p.grid_s.is_finite() && p.grid_s > 0.0 && p.horizon_s >= 2.0 * p.grid_s) {
             return Err(MpcError::Parameter(format!(
-                "grid_s = {} with horizon_s = {}",
+                "grid_s = {} with horizon_s = {}: the horizon must hold at least two grid steps",
                 p.grid_s, p.horizon_s
             )));
         }

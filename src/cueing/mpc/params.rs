@@ -191,10 +191,33 @@ impl Default for MpcParams {
     }
 }
 
+/// Fewest grid steps in the MPC's horizon.
+pub const MIN_GRID_STEPS: usize = 2;
+/// Most grid steps in the MPC's horizon (the QP's size grows with their square).
+pub const MAX_GRID_STEPS: usize = 200;
+
 impl MpcParams {
     /// Check every value; `prefix` is the TOML table these came from (for error places).
     pub fn validate(&self, c: &Checker, prefix: &str) -> Result<(), InputError> {
-        crate::cueing::param_table::check_all(&crate::cueing::param_table::mpc(), self, c, prefix)
+        crate::cueing::param_table::check_all(&crate::cueing::param_table::mpc(), self, c, prefix)?;
+        // The QP's grid: its step count is not rounded or capped without a word (a grid of
+        // 5 ms over 10 s ran at 50 ms while run.json reported 5 ms).
+        let n = self.horizon_s / self.grid_s;
+        if !(n.is_finite()
+            && (MIN_GRID_STEPS as f64 - 1e-9..=MAX_GRID_STEPS as f64 + 1e-9).contains(&n))
+        {
+            return Err(c.error(
+                &format!("{prefix}grid_s"),
+                format!(
+                    "horizon_s / grid_s = {} / {} = {} grid steps; the QP's horizon holds \
+                     {MIN_GRID_STEPS} … {MAX_GRID_STEPS} steps",
+                    self.horizon_s,
+                    self.grid_s,
+                    (n * 100.0).round() / 100.0
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Control blocks (1 ..= [`Self::steps`]).
@@ -206,11 +229,12 @@ impl MpcParams {
         }
     }
 
-    /// Grid steps in the horizon (at least 2, at most 200).
+    /// Grid steps in the horizon ([`MIN_GRID_STEPS`] … [`MAX_GRID_STEPS`]; [`Self::validate`]
+    /// refuses a horizon and grid outside that).
     pub fn steps(&self) -> usize {
         let n = (self.horizon_s / self.grid_s).round();
         if n.is_finite() {
-            (n as usize).clamp(2, 200)
+            (n as usize).clamp(MIN_GRID_STEPS, MAX_GRID_STEPS)
         } else {
             20
         }

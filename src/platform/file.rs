@@ -182,6 +182,53 @@ fn neutral_room(
     Ok(())
 }
 
+/// Largest condition number of the legs' Jacobian at neutral: beyond it the six legs do not
+/// determine the pose (joints coincident or on one line, legs parallel), so a pose reported
+/// from their lengths would mean nothing. The default rig's is 2.5.
+pub const MAX_NEUTRAL_CONDITION: f64 = 1e6;
+
+/// The legs' Jacobian at neutral, `∂L/∂(t, ω)` with rows `(uᵢ, pᵢ × uᵢ)` (`uᵢ` the unit leg,
+/// `pᵢ` the top joint, base axes), must be well conditioned.
+fn neutral_not_singular(
+    c: &crate::config::Checker,
+    file: &PlatformFile,
+    rig: &Rig,
+) -> Result<(), InputError> {
+    let legs = super::kinematics::leg_vectors(rig, &crate::frames::Pose::NEUTRAL);
+    let rows: Vec<nalgebra::RowSVector<f64, 6>> = (0..6)
+        .map(|i| {
+            let u = legs[i] / legs[i].norm();
+            let m = rig.top_joints_m[i].cross(&u);
+            nalgebra::RowSVector::<f64, 6>::from_row_slice(&[u.x, u.y, u.z, m.x, m.y, m.z])
+        })
+        .collect();
+    let sv = nalgebra::SMatrix::<f64, 6, 6>::from_rows(&rows).singular_values();
+    let (largest, smallest) = (sv.max(), sv.min());
+    let condition = largest / smallest;
+    if condition.is_finite() && condition <= MAX_NEUTRAL_CONDITION {
+        return Ok(());
+    }
+    let layout = if file.radial.is_some() {
+        "radial"
+    } else {
+        "joints"
+    };
+    Err(c.error(
+        layout,
+        format!(
+            "at neutral the six legs do not determine the platform's pose (their Jacobian's \
+             condition number is {}, above {}): joints coincide, lie on one line, or the legs \
+             are parallel; check [{layout}]",
+            if condition.is_finite() {
+                format!("{condition:.3e}")
+            } else {
+                "infinite".to_string()
+            },
+            Num(MAX_NEUTRAL_CONDITION)
+        ),
+    ))
+}
+
 fn on_circle(radius: f64, azimuth_rad: f64) -> Vector3<f64> {
     Vector3::new(radius * azimuth_rad.cos(), radius * azimuth_rad.sin(), 0.0)
 }
@@ -328,6 +375,7 @@ impl Rig {
             Err(why) => return Err(neutral_error(&c, &file, why)),
         };
         neutral_room(&c, &rig, &lengths)?;
+        neutral_not_singular(&c, &file, &rig)?;
         Ok(rig)
     }
 }
@@ -363,6 +411,14 @@ mod tests {
             assert!(e.message.contains("% of its usable stroke"), "{e}");
         }
         let ok = with_line("leg_min_m", "0.82");
+        // A singular layout (every joint on the x axis) is refused naming its table.
+        let singular = "name = \"s\"\nleg_min_m = 0.5\nleg_max_m = 1.0\nleg_margin_m = 0.0\n\
+            base_joint_max_angle_deg = 90.0\ntop_joint_max_angle_deg = 90.0\n\
+            neutral_height_m = 0.75\npilot_head_m = [0.0, 0.0, -0.9]\n[joints]\n\
+            base_joints_m = [[0.5,0,0],[0.4,0,0],[0.3,0,0],[-0.3,0,0],[-0.4,0,0],[-0.5,0,0]]\n\
+            top_joints_m = [[0.3,0,0],[0.2,0,0],[0.1,0,0],[-0.1,0,0],[-0.2,0,0],[-0.3,0,0]]\n";
+        let e = Rig::from_toml(&Source::new("s.toml", singular)).unwrap_err();
+        assert!(e.message.contains("do not determine"), "{e}");
         assert!(Rig::from_toml(&Source::new("p.toml", &ok)).is_ok());
         assert!(Rig::from_toml(&Source::new("p.toml", BUILT_IN[0].1)).is_ok());
     }

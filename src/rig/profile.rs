@@ -66,14 +66,20 @@ pub enum Protocol {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct AxesFile {
+    // Lists, not arrays, so that a list of another length is an error (a fixed array took
+    // the first six of a longer list and ignored the rest).
     #[serde(default = "identity_legs")]
-    leg: [i64; 6],
-    #[serde(default)]
-    invert: [bool; 6],
+    leg: Vec<i64>,
+    #[serde(default = "no_inversion")]
+    invert: Vec<bool>,
 }
 
-fn identity_legs() -> [i64; 6] {
-    [1, 2, 3, 4, 5, 6]
+fn identity_legs() -> Vec<i64> {
+    vec![1, 2, 3, 4, 5, 6]
+}
+
+fn no_inversion() -> Vec<bool> {
+    vec![false; 6]
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -215,6 +221,11 @@ impl Profile {
         let axes = match &file.axes {
             None => AxisMap::IDENTITY,
             Some(a) => {
+                for (key, len) in [("axes.leg", a.leg.len()), ("axes.invert", a.invert.len())] {
+                    if len != 6 {
+                        return Err(c.error(key, format!("{len} entries; give one per axis, 6")));
+                    }
+                }
                 let mut leg = [0usize; 6];
                 for (k, &l) in a.leg.iter().enumerate() {
                     if !(1..=6).contains(&l) {
@@ -230,10 +241,13 @@ impl Profile {
                 }
                 AxisMap {
                     leg,
-                    invert: a.invert,
+                    invert: std::array::from_fn(|k| a.invert[k]),
                 }
             }
         };
+        if file.name.trim().is_empty() {
+            return Err(c.error("name", "the profile needs a name"));
+        }
         let default_rate = match file.protocol {
             Protocol::Template => DEFAULT_RATE_HZ,
             Protocol::Moog6dof2000e => MOOG_RATE_HZ,
@@ -334,5 +348,32 @@ mod tests {
             "name = \"m\"\ntransport = \"udp:127.0.0.1:991\"\nprotocol = \"moog-6dof2000e\"\nbits = 8\n",
         );
         assert_eq!((e.line, e.field.as_deref()), (Some(4), Some("bits")));
+        for axes in [
+            "[axes]\nleg = [1, 2, 3, 4, 5, 6, 7]\n",
+            "[axes]\ninvert = [false]\n",
+        ] {
+            let e = err(&format!("{base}bits = 8\n{axes}"));
+            assert!(
+                e.field.as_deref().is_some_and(|f| f.starts_with("axes.")),
+                "{e}"
+            );
+        }
+        // Decimal frames run into each other on the wire: a frame ending in an axis, or a
+        // digit right before a value, cannot be read back (`…,410,10,…`).
+        for template in [
+            "<Axis1a>,<Axis2a>",
+            "<Axis1a>,<Axis2a>7",
+            "S1<Axis1a>,<Axis2a>X",
+        ] {
+            let e = err(&format!(
+                "{}bits = 8\n",
+                base.replace("<Axis1a>,<Axis2a>X", template)
+            ));
+            assert_eq!(
+                (e.line, e.field.as_deref()),
+                (Some(3), Some("template")),
+                "{e}"
+            );
+        }
     }
 }

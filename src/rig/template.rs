@@ -137,16 +137,31 @@ impl Template {
             return Err(format!("bits {} is not 8 … 24", self.bits));
         }
         if self.encoding == Encoding::Decimal {
-            for pair in self.tokens.windows(2) {
-                match &pair[1] {
-                    Token::Axis(_) if matches!(pair[0], Token::Axis(_)) => {
-                        return Err("decimal values need a separator between two axes".into());
+            // Frames follow each other on the wire, so the last token is followed by the
+            // first: the pairs are taken round the frame.
+            let n = self.tokens.len();
+            for k in 0..n {
+                let (a, b) = (&self.tokens[k], &self.tokens[(k + 1) % n]);
+                match (a, b) {
+                    (Token::Axis(_), Token::Axis(_)) => {
+                        return Err(if k + 1 == n {
+                            "a decimal frame that ends in an axis runs into the next frame's \
+                             first value: end it with a separator"
+                                .into()
+                        } else {
+                            "decimal values need a separator between two axes".into()
+                        });
                     }
-                    Token::Literal(l)
-                        if matches!(pair[0], Token::Axis(_)) && l[0].is_ascii_digit() =>
-                    {
+                    (Token::Axis(_), Token::Literal(l)) if l[0].is_ascii_digit() => {
                         return Err(
                             "a decimal value followed by a digit cannot be read back: put a separator after each axis".into(),
+                        );
+                    }
+                    (Token::Literal(l), Token::Axis(_))
+                        if l.last().is_some_and(u8::is_ascii_digit) =>
+                    {
+                        return Err(
+                            "a digit right before a decimal value cannot be read back: end the text before each axis with a non-digit".into(),
                         );
                     }
                     _ => {}

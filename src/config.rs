@@ -72,6 +72,29 @@ impl<'a> Source<'a> {
     }
 }
 
+/// Largest data file (TOML: aircraft, platform, scenario, cueing, controls, rig profile) read,
+/// in bytes: the shipped ones are a few kB, and without a bound a path such as `/dev/zero`
+/// was read until memory ran out.
+pub const MAX_DATA_FILE_BYTES: u64 = 16 << 20;
+
+/// The UTF-8 text of the file at `path`, at most `limit` bytes: a longer one (or an endless
+/// device) is an error of kind `InvalidData` saying so, without reading past the limit.
+pub fn read_text_at_most(path: impl AsRef<std::path::Path>, limit: u64) -> std::io::Result<String> {
+    use std::io::Read as _;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(limit + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than {} MiB", limit >> 20),
+        ));
+    }
+    String::from_utf8(bytes)
+        .map_err(|_| std::io::Error::new(std::io::ErrorKind::InvalidData, "not UTF-8 text"))
+}
+
 /// The text of a built-in data file by name, or of a file by path. `kind` names what it is
 /// ("aircraft", "platform", "scenario") for the messages. Returns (source name, text).
 pub fn read_named(
@@ -82,7 +105,7 @@ pub fn read_named(
     if let Some((name, text)) = built_in.iter().find(|(n, _)| *n == name_or_path) {
         return Ok((format!("built-in {kind} {name}"), text.to_string()));
     }
-    let text = std::fs::read_to_string(name_or_path).map_err(|e| {
+    let text = read_text_at_most(name_or_path, MAX_DATA_FILE_BYTES).map_err(|e| {
         let names: Vec<&str> = built_in.iter().map(|b| b.0).collect();
         InputError::new(
             name_or_path,
@@ -451,6 +474,20 @@ impl Checker<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A file beyond the limit, or an endless device, is an error after reading the limit
+    /// and no more; one at the limit is read.
+    #[test]
+    fn data_files_are_read_up_to_a_limit() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.toml");
+        std::fs::write(&path, "x".repeat(100)).unwrap();
+        assert_eq!(read_text_at_most(&path, 100).unwrap().len(), 100);
+        let e = read_text_at_most(&path, 99).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::InvalidData);
+        #[cfg(unix)]
+        assert!(read_text_at_most("/dev/zero", 1 << 20).is_err());
+    }
 
     #[test]
     fn key_line_respects_tables() {

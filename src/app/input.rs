@@ -84,7 +84,7 @@ impl ControlsConfig {
         match path {
             None => Self::from_toml(&Source::new("built-in controls", DEFAULT_CONTROLS)),
             Some(p) => {
-                let text = std::fs::read_to_string(p)
+                let text = crate::config::read_text_at_most(p, crate::config::MAX_DATA_FILE_BYTES)
                     .map_err(|e| InputError::new(p, format!("cannot read controls file: {e}")))?;
                 Self::from_toml(&Source::new(p, &text))
             }

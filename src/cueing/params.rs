@@ -507,15 +507,16 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
             out.push(inline_variant(item, base, overrides)?);
             continue;
         }
-        let text = std::fs::read_to_string(item).map_err(|e| {
-            InputError::new(
-                "--cueing",
-                format!(
-                    "`{item}` is neither a built-in algorithm ({}) nor a readable file: {e}",
-                    Algorithm::names()
-                ),
-            )
-        })?;
+        let text = crate::config::read_text_at_most(item, crate::config::MAX_DATA_FILE_BYTES)
+            .map_err(|e| {
+                InputError::new(
+                    "--cueing",
+                    format!(
+                        "`{item}` is neither a built-in algorithm ({}) nor a readable file: {e}",
+                        Algorithm::names()
+                    ),
+                )
+            })?;
         let path = std::fs::canonicalize(item)
             .map(|p| p.display().to_string())
             .unwrap_or_else(|_| item.to_string());

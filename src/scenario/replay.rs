@@ -18,10 +18,14 @@ pub const MAX_RECORDING_S: f64 = 24.0 * 3600.0;
 /// fit, with sub-microsecond resolution left.
 pub const MAX_ABS_TIME_S: f64 = 1e10;
 
+/// Largest recording file read (bytes, 1 GiB: about 16 million rows, 4.6 h at 1 kHz or 46 h
+/// at 100 Hz); it is read whole, so an endless path (`/dev/zero`) must not be.
+pub const MAX_RECORDING_BYTES: u64 = 1 << 30;
+
 /// Read and parse a recording file; errors name the file, line and column.
 pub fn load(path: &std::path::Path) -> Result<Vec<(f64, MotionSample)>, InputError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path)
+    let text = crate::config::read_text_at_most(path, MAX_RECORDING_BYTES)
         .map_err(|e| InputError::new(&name, format!("cannot read: {e}")))?;
     parse(&name, &text)
 }

@@ -218,8 +218,13 @@ impl OutDir {
     }
 }
 
+/// Files other than `.png`, `.csv` and `.md` that washout writes into a staged folder
+/// (`frames/adapter.txt`: the GPU adapter that rendered the frames).
+const STAGED_FOLDER_FILES: &[&str] = &["adapter.txt"];
+
 /// The first entry under `dir` that washout does not write into a staged folder (anything
-/// but `.png`, `.csv` and `.md` files and folders of them, four levels deep at most).
+/// but `.png`, `.csv` and `.md` files, [`STAGED_FOLDER_FILES`] and folders of them, four
+/// levels deep at most).
 fn foreign_entry(dir: &Path, depth: usize) -> Option<PathBuf> {
     let entries = match std::fs::read_dir(dir) {
         Ok(entries) => entries,
@@ -235,7 +240,9 @@ fn foreign_entry(dir: &Path, depth: usize) -> Option<PathBuf> {
         let ours = match kind {
             Some(k) if k.is_dir() => depth < 4 && is_plain_name(&name),
             Some(k) if k.is_file() => {
-                is_output_name(&name) || (name.starts_with(".washout-") && !name.contains('/'))
+                is_output_name(&name)
+                    || STAGED_FOLDER_FILES.contains(&name.as_str())
+                    || (name.starts_with(".washout-") && !name.contains('/'))
             }
             _ => false,
         };
@@ -389,8 +396,8 @@ mod tests {
         assert_ne!(mode & 0o044, 0, "mode {mode:o}");
     }
 
-    /// A staged folder must be enterable (its execute bits) by its owner and, as the umask
-    /// allows, by everyone: with the files' mode 0o666 it came out `drw-r--r--`, and every
+    /// A staged folder must be enterable (its execute bits) by its owner (and, as the umask
+    /// allows, by everyone): with the files' mode 0o666 it came out `drw-r--r--`, and every
     /// non-root user's `figures` and `run --render` failed with "Permission denied".
     #[cfg(unix)]
     #[test]
@@ -405,8 +412,8 @@ mod tests {
             .unwrap()
             .permissions()
             .mode();
+        // The owner's bits (the umask may take everyone else's).
         assert_eq!(mode & 0o700, 0o700, "mode {mode:o}");
-        assert_ne!(mode & 0o055, 0, "mode {mode:o}");
     }
 
     /// A staged folder replaces an earlier one of its name only when that holds nothing but
@@ -418,6 +425,7 @@ mod tests {
         let figures = dir.path().join("seed-figures");
         std::fs::create_dir_all(figures.join("sub")).unwrap();
         std::fs::write(figures.join("sub").join("a.png"), b"1").unwrap();
+        std::fs::write(figures.join("adapter.txt"), b"lavapipe").unwrap();
         let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
         out.stage_dir("seed-figures").unwrap();
         out.commit().unwrap();

@@ -742,18 +742,20 @@ fn tune_refuses_bad_lists_outputs_and_rates_up_front() {
     assert!(!dir.join("p.toml").exists());
 }
 
-/// The MPC's horizon must hold 2 … 200 grid steps: a finer grid was capped at 200 steps
-/// without a word (and run.json reported the grid asked for), a coarser one named no rule.
+/// The MPC's horizon must hold a whole number of grid steps, 2 … 200: a finer grid was capped
+/// at 200 steps and a fractional count rounded without a word (run.json reported the grid
+/// and horizon asked for), a coarser one named no rule.
 #[test]
 fn an_mpc_grid_the_qp_cannot_hold_is_refused_naming_it() {
     let out = temp_dir("mpc-grid").join("out").display().to_string();
     for cueing in [
         "mpc:horizon_s=10:grid_s=0.005",
         "mpc:horizon_s=0.2:grid_s=1.0",
+        "mpc:horizon_s=1.0:grid_s=0.3",
     ] {
         expect_named(
             &["run", "throttle-step", "--cueing", cueing, "--out", &out],
-            &["mpc.grid_s", "2 … 200 steps"],
+            &["mpc.grid_s", "whole number of steps, 2 … 200"],
         );
     }
 }

@@ -230,10 +230,11 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
     hold_at_park(&mut output, HOLD_AT_PARK_S);
     let code = finish(&output, "rig-test")?;
     match cut_short {
-        // Nothing, or only part, was tested: not a success.
-        Some(why) => Err(Error::internal(format!(
-            "the sweep did not complete: {why}"
-        ))),
+        // Nothing, or only part, was tested: not a success (and not an internal error).
+        Some(why) => {
+            eprintln!("washout rig-test: the sweep did not complete: {why}");
+            Ok(ExitCode::from(1))
+        }
         None => Ok(code),
     }
 }

@@ -81,19 +81,21 @@ pub fn line_chart(
     }
     // A range so wide that its span overflows (values near f64's limits) has no axis the
     // plotting library can divide: refused, not drawn (it looped forever).
-    if !(x1 - x0).is_finite() || !(y1 - y0).is_finite() || !((y1 - y0) * 1.16).is_finite() {
+    let pad = ((y1 - y0) * 0.08).max(1e-6);
+    let (lo, hi) = (y0 - pad, y1 + pad);
+    let x_hi = x1.max(x0 + 1e-9);
+    if !(lo.is_finite() && hi.is_finite() && hi > lo && x_hi.is_finite() && x_hi > x0) {
         return Err(format!(
             "{}: values span {x0:e}…{x1:e} × {y0:e}…{y1:e}, too wide to plot",
             path.display()
         ));
     }
-    let pad = ((y1 - y0) * 0.08).max(1e-6);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 22))
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1.max(x0 + 1e-9), (y0 - pad)..(y1 + pad))
+        .build_cartesian_2d(x0..x_hi, lo..hi)
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()

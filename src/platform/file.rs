@@ -152,8 +152,8 @@ fn neutral_room(
                 format!(
                     "at neutral leg {} is {} m, at {:.0} % of its usable stroke {}…{} m: \
                      washout needs neutral within {:.0}–{:.0} % of the stroke to cue both ways \
-                     (set neutral_height_m so the legs sit near mid-stroke, {} m, or check \
-                     leg_min_m and leg_max_m)",
+                     (set neutral_height_m so that the legs are near mid-stroke, {} m long, \
+                     or check leg_min_m and leg_max_m)",
                     i + 1,
                     Approx(len),
                     100.0 * share,

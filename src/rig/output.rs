@@ -42,6 +42,10 @@ pub struct RigOutput {
     frame: Vec<u8>,
     moog: Option<MoogLink>,
     want_engage: bool,
+    /// PARK was sent to a MOOG base that still reported ENGAGED: until it reports another
+    /// state, its ENGAGED is the stale one from before the PARK and must not start a soft
+    /// start (the base would be parking under it).
+    awaiting_base_park: bool,
     closing: bool,
     legs_m: [f64; 6],
     send_errors: u64,
@@ -71,6 +75,7 @@ impl RigOutput {
             frame: Vec::with_capacity(64),
             moog,
             want_engage: false,
+            awaiting_base_park: false,
             closing: false,
             send_errors: 0,
             last_error: None,
@@ -202,9 +207,21 @@ impl RigOutput {
                     self.want_engage = false;
                 }
             }
+            if !m.client.engaged() {
+                self.awaiting_base_park = false;
+            }
+            // Live motion only while the base is ENGAGED: a base that leaves it by itself
+            // (parking, or a state washout did not ask for) is followed by a park.
+            if self.safety.state().is_moving_live()
+                && m.client.machine_state().is_some()
+                && !m.client.engaged()
+            {
+                self.safety.park("the motion base left ENGAGED");
+            }
             if self.want_engage
                 && live_m.is_some()
                 && m.client.engaged()
+                && !self.awaiting_base_park
                 && matches!(self.safety.state(), RigState::Connected | RigState::Parked)
             {
                 let _ = self.safety.engage();
@@ -237,6 +254,9 @@ impl RigOutput {
                         disable: self.closing,
                     }
                 };
+                if matches!(want, Want::Park { .. }) && m.client.engaged() {
+                    self.awaiting_base_park = true;
+                }
                 let cmd = m.client.command(want, &m.pose);
                 if cmd.mcw == moog::MCW_DISABLE {
                     m.disabled = true;

@@ -182,7 +182,8 @@ impl Profile {
                     bits,
                     byte_order: file.byte_order.unwrap_or(ByteOrder::Big),
                 };
-                t.check().map_err(|e| c.error("template", e))?;
+                let stream = matches!(transport, TransportSpec::Serial { .. });
+                t.check(stream).map_err(|e| c.error("template", e))?;
                 Some(t)
             }
             Protocol::Moog6dof2000e => {
@@ -276,6 +277,11 @@ impl Profile {
     /// The same profile sending to another transport (`--port`).
     pub fn with_transport(mut self, text: &str) -> Result<Self, InputError> {
         self.transport = TransportSpec::parse(text).map_err(|e| InputError::new("--port", e))?;
+        if let Some(t) = &self.template {
+            let stream = matches!(self.transport, TransportSpec::Serial { .. });
+            t.check(stream)
+                .map_err(|e| InputError::new("--port", format!("`{text}`: {e}")))?;
+        }
         if self.protocol == Protocol::Moog6dof2000e
             && !matches!(self.transport, TransportSpec::Udp { .. })
         {
@@ -358,16 +364,13 @@ mod tests {
                 "{e}"
             );
         }
-        // Decimal frames run into each other on the wire: a frame ending in an axis, or a
-        // digit right before a value, cannot be read back (`…,410,10,…`).
-        for template in [
-            "<Axis1a>,<Axis2a>",
-            "<Axis1a>,<Axis2a>7",
-            "S1<Axis1a>,<Axis2a>X",
-        ] {
+        // On a serial line the frames run into each other: one ending in an axis cannot be
+        // read back (`…,410,10,…`); over UDP each datagram is a frame and it can.
+        let serial = base.replace("udp:127.0.0.1:1", "serial:/dev/ttyUSB0");
+        for template in ["<Axis1a>,<Axis2a>", "<Axis1a>,<Axis2a>7"] {
             let e = err(&format!(
                 "{}bits = 8\n",
-                base.replace("<Axis1a>,<Axis2a>X", template)
+                serial.replace("<Axis1a>,<Axis2a>X", template)
             ));
             assert_eq!(
                 (e.line, e.field.as_deref()),
@@ -375,5 +378,16 @@ mod tests {
                 "{e}"
             );
         }
+        let udp = format!(
+            "{}bits = 8\n",
+            base.replace("<Axis1a>,<Axis2a>X", "<Axis1a>,<Axis2a>")
+        );
+        assert!(Profile::from_toml(&Source::new("x.toml", &udp)).is_ok());
+        // Channel-numbered formats read back: a literal is matched before the digits.
+        let numbered = format!(
+            "{}bits = 8\n",
+            serial.replace("<Axis1a>,<Axis2a>X", "M1<Axis1a>;M2<Axis2a>;")
+        );
+        assert!(Profile::from_toml(&Source::new("x.toml", &numbered)).is_ok());
     }
 }

@@ -130,23 +130,25 @@ impl Template {
         }
     }
 
-    /// Check that the template decodes unambiguously: in decimal, no axis may be followed
-    /// by another axis or by a literal starting with a digit.
-    pub fn check(&self) -> Result<(), String> {
+    /// Check that the template decodes unambiguously: in decimal, no axis may be followed by
+    /// another axis or by a literal starting with a digit; on a `stream` (serial, where
+    /// frames follow each other with nothing between them) that holds round the frame too,
+    /// the last token followed by the first (a frame ending in an axis ran into the next
+    /// frame's first value: `…,410,10,…`).
+    pub fn check(&self, stream: bool) -> Result<(), String> {
         if !(8..=24).contains(&self.bits) {
             return Err(format!("bits {} is not 8 … 24", self.bits));
         }
         if self.encoding == Encoding::Decimal {
-            // Frames follow each other on the wire, so the last token is followed by the
-            // first: the pairs are taken round the frame.
             let n = self.tokens.len();
-            for k in 0..n {
+            let pairs = if stream { n } else { n.saturating_sub(1) };
+            for k in 0..pairs {
                 let (a, b) = (&self.tokens[k], &self.tokens[(k + 1) % n]);
                 match (a, b) {
                     (Token::Axis(_), Token::Axis(_)) => {
                         return Err(if k + 1 == n {
-                            "a decimal frame that ends in an axis runs into the next frame's \
-                             first value: end it with a separator"
+                            "on a serial line a decimal frame that ends in an axis runs into \
+                             the next frame's first value: end it with a separator"
                                 .into()
                         } else {
                             "decimal values need a separator between two axes".into()
@@ -155,13 +157,6 @@ impl Template {
                     (Token::Axis(_), Token::Literal(l)) if l[0].is_ascii_digit() => {
                         return Err(
                             "a decimal value followed by a digit cannot be read back: put a separator after each axis".into(),
-                        );
-                    }
-                    (Token::Literal(l), Token::Axis(_))
-                        if l.last().is_some_and(u8::is_ascii_digit) =>
-                    {
-                        return Err(
-                            "a digit right before a decimal value cannot be read back: end the text before each axis with a non-digit".into(),
                         );
                     }
                     _ => {}
@@ -324,7 +319,7 @@ mod tests {
             bits,
             byte_order,
         };
-        t.check().unwrap();
+        t.check(true).unwrap();
         t
     }
 
@@ -409,7 +404,7 @@ mod tests {
             bits: 16,
             byte_order: ByteOrder::Big,
         };
-        assert!(t.check().is_err());
+        assert!(t.check(false).is_err());
         let t = template("<Axis1a>,<Axis2a>X", Encoding::Decimal, 8, ByteOrder::Big);
         assert_eq!(t.decode(b"12,300X"), Err(FrameError::Value(6)));
         assert_eq!(t.decode(b"12;30X"), Err(FrameError::Literal(2)));

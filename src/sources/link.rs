@@ -261,24 +261,18 @@ fn receive_xplane(
     while !stop.load(Ordering::Relaxed) {
         if let Ok((n, from)) = socket.recv_from(&mut buf) {
             let at = Instant::now();
-            // Not from the X-Plane subscribed to, or cut short: counted, not used.
-            let refused = if from.ip() != remote.ip() {
-                Some(DecodeError::ForeignSender)
+            // Not from the X-Plane subscribed to, or cut short: counted, not used (and the
+            // resubscription below still runs: a flood from elsewhere must not stop it).
+            let decoded = if from.ip() != remote.ip() {
+                Some(Err(DecodeError::ForeignSender))
             } else if n >= DATAGRAM_BYTES {
-                Some(DecodeError::Malformed)
+                Some(Err(DecodeError::Malformed))
             } else {
-                None
-            };
-            if let Some(why) = refused {
-                if tx.send((at, Err(why))).is_err() {
-                    break;
+                last_reply = at;
+                match values.update(&buf[..n]) {
+                    Ok(()) => values.sample(),
+                    Err(e) => Some(Err(e)),
                 }
-                continue;
-            }
-            last_reply = at;
-            let decoded = match values.update(&buf[..n]) {
-                Ok(()) => values.sample(),
-                Err(e) => Some(Err(e)),
             };
             if let Some(packet) = decoded
                 && tx.send((at, packet)).is_err()

@@ -203,14 +203,14 @@ impl MpcParams {
         // The QP's grid: its step count is not rounded or capped without a word (a grid of
         // 5 ms over 10 s ran at 50 ms while run.json reported 5 ms).
         let n = self.horizon_s / self.grid_s;
-        if !(n.is_finite()
-            && (MIN_GRID_STEPS as f64 - 1e-9..=MAX_GRID_STEPS as f64 + 1e-9).contains(&n))
-        {
+        let whole = (n - n.round()).abs() <= 1e-6 * n.abs().max(1.0);
+        let range = MIN_GRID_STEPS as f64 - 1e-9..=MAX_GRID_STEPS as f64 + 1e-9;
+        if !(n.is_finite() && whole && range.contains(&n)) {
             return Err(c.error(
                 &format!("{prefix}grid_s"),
                 format!(
-                    "horizon_s / grid_s = {} / {} = {} grid steps; the QP's horizon holds \
-                     {MIN_GRID_STEPS} … {MAX_GRID_STEPS} steps",
+                    "horizon_s / grid_s = {} / {} = {} grid steps; the QP's horizon holds a \
+                     whole number of steps, {MIN_GRID_STEPS} … {MAX_GRID_STEPS}",
                     self.horizon_s,
                     self.grid_s,
                     (n * 100.0).round() / 100.0

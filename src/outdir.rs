@@ -103,6 +103,14 @@ impl OutDir {
         if self.names().iter().any(|n| n == name) {
             return Err(Error::internal(format!("`{name}` is written twice")));
         }
+        // A folder where the file goes would fail its rename after all the work.
+        if self.dir.join(name).is_dir() {
+            return Err(InputError::new(
+                format!("--out {}", self.dir.display()),
+                format!("`{name}` there is a folder: washout writes a file of that name"),
+            )
+            .into());
+        }
         let suffix = format!("-{name}");
         let file = builder(".washout-", &suffix, FILE_MODE)
             .tempfile_in(&self.dir)

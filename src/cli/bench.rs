@@ -4,10 +4,16 @@
 use std::process::ExitCode;
 use washout::error::{Error, Result};
 
+/// Shortest time per item (s): below it a measurement is mostly the clock's resolution and
+/// the warm-up (1e-300 s reported 0 steps/s for every item).
+const MIN_SECONDS: f64 = 0.01;
+
 fn parse_seconds(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 && v <= 3600.0 => Ok(v),
-        _ => Err(format!("`{s}` is not a number of seconds in (0, 3600]")),
+        Ok(v) if v.is_finite() && (MIN_SECONDS..=3600.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "`{s}` is not a number of seconds in [{MIN_SECONDS}, 3600]"
+        )),
     }
 }
 

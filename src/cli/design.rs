@@ -138,7 +138,13 @@ fn text(designs: &[ChannelDesign]) -> String {
 }
 
 pub fn design(args: DesignArgs) -> Result<ExitCode> {
-    let specs = parse_list(&args.algorithm)?;
+    // Errors name the argument as given here, not `--cueing` (design has no such flag).
+    let specs = parse_list(&args.algorithm).map_err(|mut e| {
+        if e.source_name == "--cueing" {
+            e.source_name = format!("design {}", args.algorithm);
+        }
+        e
+    })?;
     let params = match specs.first().map(|s| &s.params) {
         Some(AlgorithmParams::Optimal(p)) if specs.len() == 1 => *p,
         _ => {

@@ -411,6 +411,28 @@ const ALIASES: &[(&str, &str)] = &[
 
 /// `NAME:key=value[:key=value…]`, e.g. `classical:x.hp_wn=4.0` or `classical:scale=0.7`:
 /// the base algorithm with those parameters changed (keys as in a parameter file's table).
+/// An inline variant's value as TOML: an integer as written, any other number as Rust
+/// reads it (so `.5` and `5.` work), `true`/`false`, or a quoted string; anything else is
+/// an error naming the key (the TOML parser's own words, "invalid mantissa", named nothing).
+fn inline_value(item: &str, key: &str, value: &str) -> Result<String, InputError> {
+    if value.parse::<i64>().is_ok()
+        || value == "true"
+        || value == "false"
+        || (value.len() >= 2 && value.starts_with('"') && value.ends_with('"'))
+    {
+        return Ok(value.to_string());
+    }
+    match value.parse::<f64>() {
+        Ok(v) if v.is_nan() => Ok("nan".into()),
+        Ok(v) if v.is_infinite() => Ok(if v > 0.0 { "inf" } else { "-inf" }.into()),
+        Ok(v) => Ok(format!("{v:?}")),
+        Err(_) => Err(InputError::new(
+            "--cueing",
+            format!("`{key}={value}` in `{item}`: `{value}` is not a number (nor true/false)"),
+        )),
+    }
+}
+
 fn inline_variant(
     item: &str,
     base: Algorithm,
@@ -447,9 +469,10 @@ fn inline_variant(
                 format!("`{key}` in `{item}` is not a parameter name"),
             ));
         }
+        let value = inline_value(item, &key, value.trim())?;
         match key.strip_prefix("deadzone.") {
-            Some(rest) => block += &format!("{rest} = {}\n", value.trim()),
-            None => body += &format!("{key} = {}\n", value.trim()),
+            Some(rest) => block += &format!("{rest} = {value}\n"),
+            None => body += &format!("{key} = {value}\n"),
         }
     }
     let mut label: String = item
@@ -640,6 +663,10 @@ mod tests {
         let err = parse_list("classical:x.bogus=1").unwrap_err();
         assert!(err.to_string().contains("bogus"), "{err}");
         assert!(parse_list("classical:scale=nan").is_err());
+        // Numbers as Rust reads them; a word is named as not a number.
+        assert!(parse_list("classical:scale=.5").is_ok());
+        let err = parse_list("classical:scale=abc").unwrap_err().to_string();
+        assert!(err.contains("`abc` is not a number"), "{err}");
         assert!(parse_list("classical:scale").is_err());
         // A long variant gets a label that fits a file name, unique per variant.
         let long = "classical:x.hp_wn=1:y.hp_wn=1:z.hp_wn=1:x.hp_zeta=1:y.hp_zeta=1:z.hp_zeta=1:x.lp_wn=1:y.lp_wn=1";

@@ -77,23 +77,36 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
     }
     let mut out: Vec<(f64, MotionSample)> = Vec::new();
     for record in reader.records() {
+        // Lines from the byte offset, past any line end it starts on: with CRLF line ends the
+        // reader starts a row at the previous line's `\n`, and its own line count is one
+        // short.
+        let line_at = |p: &csv::Position| {
+            let bytes = text.as_bytes();
+            let mut at = p.byte() as usize;
+            while matches!(bytes.get(at), Some(b'\r' | b'\n')) {
+                at += 1;
+            }
+            crate::config::line_of_offset(text, at)
+        };
         let record = record.map_err(|e| {
-            let line = e.position().map(|p| p.line() as usize);
+            let line = e.position().map(line_at);
             InputError::new(name, format!("malformed row: {e}")).at_line(line)
         })?;
-        let line = record.position().map(|p| p.line() as usize);
+        // Computed only for an error (it counts the lines before the row).
+        let position = record.position().cloned();
+        let line = || position.as_ref().map(line_at);
         let mut v = [0.0; 7];
         for k in 0..7 {
             let cell = record.get(index[k]).unwrap_or("");
             let x: f64 = cell.parse().map_err(|_| {
                 InputError::new(name, format!("`{cell}` is not a number"))
-                    .at_line(line)
+                    .at_line(line())
                     .field(REQUIRED[k])
             })?;
             if !x.is_finite() {
                 return Err(
                     InputError::new(name, format!("value {} is not finite", Num(x)))
-                        .at_line(line)
+                        .at_line(line())
                         .field(REQUIRED[k]),
                 );
             }
@@ -115,7 +128,7 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
                         Num(bound)
                     ),
                 )
-                .at_line(line)
+                .at_line(line())
                 .field(REQUIRED[k]));
             }
             v[k] = x;
@@ -131,7 +144,7 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
                     Num(MAX_ABS_TIME_S)
                 ),
             )
-            .at_line(line)
+            .at_line(line())
             .field("t_s"));
         }
         if let Some((t_prev, _)) = out.last() {
@@ -144,7 +157,7 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
                         Num(*t_prev)
                     ),
                 )
-                .at_line(line)
+                .at_line(line())
                 .field("t_s"));
             }
             let span = t - out[0].0;
@@ -164,7 +177,7 @@ pub fn parse(name: &str, text: &str) -> Result<Vec<(f64, MotionSample)>, InputEr
                         Num(MAX_RECORDING_S)
                     ),
                 )
-                .at_line(line)
+                .at_line(line())
                 .field("t_s"));
             }
         }
@@ -295,5 +308,18 @@ mod tests {
         assert_eq!(samples_within_a_step(&fast, 0.5e-3), 0);
         let slow: Vec<_> = (0..101).map(|i| at(f64::from(i) / 100.0)).collect();
         assert_eq!(samples_within_a_step(&slow, 1e-3), 0);
+    }
+
+    /// Line numbers are the same with CRLF line ends as with LF (they were one short).
+    #[test]
+    fn crlf_files_name_the_right_line() {
+        let rows = ["0,0,0,-9.8,0,0,0", "1,0,0,-9.8,0,0,0", "2,x,0,-9.8,0,0,0"];
+        for end in ["\n", "\r\n"] {
+            let text = format!(
+                "t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps{end}{}{end}",
+                rows.join(end)
+            );
+            assert_eq!(parse("m.csv", &text).unwrap_err().line, Some(4), "{end:?}");
+        }
     }
 }

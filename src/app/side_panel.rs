@@ -136,13 +136,14 @@ fn live_ui(ui: &mut egui::Ui, live: &LiveView<'_>, motion: Option<MotionSample>)
             ui,
             "dropped",
             format!(
-                "{} ({} malformed, {} absurd, {} duplicate, {} out of order, {} from a second sender; clock restarted {} times)",
+                "{} ({} malformed, {} absurd, {} duplicate, {} out of order, {} from a second sender, {} incomplete; clock restarted {} times)",
                 stats.dropped(),
                 stats.malformed,
                 stats.absurd,
                 stats.duplicate,
                 stats.out_of_order,
                 stats.foreign,
+                stats.incomplete,
                 stats.clock_restarts
             ),
         );

@@ -321,7 +321,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         )
     };
     eprintln!(
-        "washout live: {:.1} s, {} packets used, {} dropped ({} malformed, {} absurd, {} duplicate, {} out of order, {} from a second sender); clock restarted {} times; packet → platform command {latency}; CPU {cpu} of one core",
+        "washout live: {:.1} s, {} packets used, {} dropped ({} malformed, {} absurd, {} duplicate, {} out of order, {} from a second sender, {} incomplete); clock restarted {} times; packet → platform command {latency}; CPU {cpu} of one core",
         wall_s,
         stats.accepted,
         stats.dropped(),
@@ -330,6 +330,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         stats.duplicate,
         stats.out_of_order,
         stats.foreign,
+        stats.incomplete,
         stats.clock_restarts,
     );
     if let Some(e) = record_error {

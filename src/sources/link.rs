@@ -270,7 +270,9 @@ fn receive_xplane(
             } else {
                 last_reply = at;
                 match values.update(&buf[..n]) {
-                    Ok(()) => values.sample(),
+                    // Counted until every dataref has a value (a reply that leaves one out
+                    // for good was neither used nor counted).
+                    Ok(()) => Some(values.sample().unwrap_or(Err(DecodeError::Incomplete))),
                     Err(e) => Some(Err(e)),
                 }
             };

@@ -52,6 +52,8 @@ pub struct LiveStats {
     pub out_of_order: u64,
     /// Packets from a second sender while the first is heard from.
     pub foreign: u64,
+    /// X-Plane replies before every subscribed dataref had a value.
+    pub incomplete: u64,
     /// Times the simulator's clock started again: a sample older than the last one that
     /// arrives after the last one went stale (no sample used for longer than the timeout) is
     /// a new session (the simulator restarted, a replay looped, or one absurd time stamp got
@@ -64,7 +66,12 @@ pub struct LiveStats {
 impl LiveStats {
     /// Every dropped packet.
     pub fn dropped(&self) -> u64 {
-        self.malformed + self.absurd + self.duplicate + self.out_of_order + self.foreign
+        self.malformed
+            + self.absurd
+            + self.duplicate
+            + self.out_of_order
+            + self.foreign
+            + self.incomplete
     }
 }
 
@@ -103,6 +110,7 @@ impl LiveSource {
             Err(DecodeError::Malformed) => return self.stats.malformed += 1,
             Err(DecodeError::Absurd) => return self.stats.absurd += 1,
             Err(DecodeError::ForeignSender) => return self.stats.foreign += 1,
+            Err(DecodeError::Incomplete) => return self.stats.incomplete += 1,
         };
         if let Some((_, last)) = &self.held {
             match (sample.sim_time_s, last.sim_time_s) {
@@ -207,6 +215,7 @@ mod tests {
         s.push(0.04, Err(DecodeError::Absurd));
         s.push(0.05, sample(None, 4.0));
         s.push(0.06, sample(None, 4.0));
+        s.push(0.07, Err(DecodeError::Incomplete));
         let st = s.stats();
         assert_eq!(
             (
@@ -218,7 +227,8 @@ mod tests {
             ),
             (2, 2, 1, 1, 1)
         );
-        assert_eq!(st.dropped(), 5);
+        assert_eq!(st.incomplete, 1);
+        assert_eq!(st.dropped(), 6);
     }
 
     /// A clock that starts again (a restarted simulator, or one absurd time stamp far ahead)

@@ -53,6 +53,10 @@ pub enum DecodeError {
     /// A value is non-finite or beyond the absurd bounds.
     #[error("non-finite or absurd value")]
     Absurd,
+    /// An X-Plane reply before every subscribed dataref has a value: nothing to use yet
+    /// (one that never completes, such as a dataref X-Plane does not know, stays here).
+    #[error("not every subscribed dataref has a value yet")]
+    Incomplete,
     /// From another sender than the one the link listens to (a second simulator sending to
     /// the same port; for X-Plane, not the address subscribed to).
     #[error("from a second sender")]

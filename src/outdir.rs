@@ -250,7 +250,7 @@ fn foreign_entry(dir: &Path, depth: usize) -> Option<PathBuf> {
             Some(k) if k.is_file() => {
                 is_output_name(&name)
                     || STAGED_FOLDER_FILES.contains(&name.as_str())
-                    || (name.starts_with(".washout-") && !name.contains('/'))
+                    || name.starts_with(".washout-")
             }
             _ => false,
         };

@@ -53,16 +53,19 @@ fn run(
     }
 }
 
+/// Engage and send frames with motion until the rig is engaged (at most 5 s).
+fn engage_and_wait(out: &mut RigOutput, rig: &Rig) {
+    out.engage().unwrap();
+    run(out, rig, 5.0, true, |o| o.state() == RigState::Engaged);
+}
+
 #[test]
 fn engage_run_park_and_disable() {
     let rig = Rig::load("default").unwrap();
     let base = FakeMotionBase::start("127.0.0.1:0".parse().unwrap(), 0.3).unwrap();
     let mut out = output(&base, &rig);
     assert_eq!(out.dt_s(), 1.0 / 60.0);
-    out.engage().unwrap();
-    run(&mut out, &rig, 5.0, true, |o| {
-        o.state() == RigState::Engaged
-    });
+    engage_and_wait(&mut out, &rig);
     assert_eq!(out.state(), RigState::Engaged);
     run(&mut out, &rig, 1.0, true, |_| false);
     out.park_and_close("test end");
@@ -117,10 +120,7 @@ fn an_estop_fault_is_latched_and_parks() {
     let rig = Rig::load("default").unwrap();
     let base = FakeMotionBase::start("127.0.0.1:0".parse().unwrap(), 0.3).unwrap();
     let mut out = output(&base, &rig);
-    out.engage().unwrap();
-    run(&mut out, &rig, 5.0, true, |o| {
-        o.state() == RigState::Engaged
-    });
+    engage_and_wait(&mut out, &rig);
     run(&mut out, &rig, 0.5, true, |_| false);
     base.estop();
     run(&mut out, &rig, 3.0, true, RigOutput::finished);
@@ -158,10 +158,7 @@ fn a_source_timeout_parks_the_base_until_motion_returns() {
     let rig = Rig::load("default").unwrap();
     let base = FakeMotionBase::start("127.0.0.1:0".parse().unwrap(), 0.3).unwrap();
     let mut out = output(&base, &rig);
-    out.engage().unwrap();
-    run(&mut out, &rig, 5.0, true, |o| {
-        o.state() == RigState::Engaged
-    });
+    engage_and_wait(&mut out, &rig);
     assert_eq!(out.state(), RigState::Engaged);
     // The source stops: 4 s without motion.
     run(&mut out, &rig, 4.0, false, |_| false);

@@ -112,12 +112,11 @@ impl LiveSource {
             Err(DecodeError::ForeignSender) => return self.stats.foreign += 1,
             Err(DecodeError::Incomplete) => return self.stats.incomplete += 1,
         };
-        if let Some((_, last)) = &self.held {
+        if let Some((last_arrival_s, last)) = &self.held {
             match (sample.sim_time_s, last.sim_time_s) {
                 (Some(t), Some(t_last)) if t == t_last => return self.stats.duplicate += 1,
                 (Some(t), Some(t_last)) if t < t_last => {
-                    let stale =
-                        arrival_s - self.held.map_or(arrival_s, |(a, _)| a) > self.timing.timeout_s;
+                    let stale = arrival_s - last_arrival_s > self.timing.timeout_s;
                     if !stale {
                         return self.stats.out_of_order += 1;
                     }

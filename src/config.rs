@@ -59,6 +59,14 @@ impl<'a> Source<'a> {
                 .flatten()
                 .or(Some(1))
         });
+        // Inside the k-th `[[name]]` table the field is `name[k-1].key`, as the checker
+        // names it (the parser's path has no index).
+        if path.len() >= 2
+            && let Some(l) = line
+            && let Some(index) = array_table_index(self.text, &path[0], l)
+        {
+            path[0] = format!("{}[{index}]", path[0]);
+        }
         let mut err = InputError::new(&self.name, message).at_line(line);
         if !path.is_empty() {
             err = err.field(path.join("."));
@@ -116,6 +124,25 @@ pub fn read_named(
         )
     })?;
     Ok((name_or_path.to_string(), text))
+}
+
+/// Index of the top-level `[[name]]` table that the 1-based `line` is in: how many such
+/// headers come at or before it, less one; `None` where none does, or where another table
+/// header comes between the last of them and the line.
+fn array_table_index(text: &str, name: &str, line: usize) -> Option<usize> {
+    let mut count = 0usize;
+    let mut inside = false;
+    for l in text.lines().take(line) {
+        let t = l.trim();
+        if let Some(header) = t.strip_prefix("[[").and_then(|h| h.split("]]").next()) {
+            inside = header.trim() == name;
+            count += usize::from(inside);
+        } else if let Some(header) = t.strip_prefix('[').and_then(|h| h.split(']').next()) {
+            // `[name.sub]` is a table of the current element.
+            inside = inside && header.trim().starts_with(&format!("{name}."));
+        }
+    }
+    (inside && count > 0).then(|| count - 1)
 }
 
 /// 1-based line of a byte offset.
@@ -473,6 +500,43 @@ impl Checker<'_> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn parser_errors_in_an_array_of_tables_name_the_element() {
+        #[derive(Debug, serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(dead_code)]
+        struct Doc {
+            name: String,
+            event: Vec<Event>,
+        }
+        #[derive(Debug, serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        #[allow(dead_code)]
+        struct Event {
+            t_s: f64,
+        }
+        let text =
+            "name = \"s\"\n[[event]]\nt_s = 1.0\n[[event]]\nt_s = 2.0\n\n[[event]]\nt_s = \"x\"\n";
+        let e = super::Source::new("s.toml", text)
+            .parse::<Doc>()
+            .unwrap_err();
+        assert_eq!(e.line, Some(8));
+        assert_eq!(e.field.as_deref(), Some("event[2].t_s"), "{e}");
+        let text = "name = \"s\"\n[[event]]\nbogus = 1\n";
+        let e = super::Source::new("s.toml", text)
+            .parse::<Doc>()
+            .unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("event[0].bogus"), "{e}");
+        assert_eq!(
+            super::array_table_index("[[a]]\nx=1\n[b]\ny=2\n", "a", 4),
+            None
+        );
+        assert_eq!(
+            super::array_table_index("[[a]]\n[a.c]\ny=2\n", "a", 3),
+            Some(0)
+        );
+    }
+
     use super::*;
 
     /// A file beyond the limit, or an endless device, is an error after reading the limit

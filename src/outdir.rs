@@ -19,6 +19,10 @@ pub struct OutDir {
     staged: Vec<(String, TempPath)>,
     /// Folders staged whole (the `frames/` folder).
     staged_dirs: Vec<(String, TempDir)>,
+    /// The folders [`OutDir::prepare`] created, deepest first: removed again where they are
+    /// still empty when the run ends without [`OutDir::commit`] (a failed trim left an empty
+    /// `--out`).
+    created: Vec<PathBuf>,
 }
 
 /// A name that is a plain file name in the folder: one normal path component, no separator,
@@ -73,17 +77,24 @@ impl OutDir {
         if dir.exists() && !dir.is_dir() {
             return Err(InputError::new(place, "exists and is not a folder"));
         }
+        let created: Vec<PathBuf> = dir
+            .ancestors()
+            .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+            .map(Path::to_path_buf)
+            .collect();
+        let out = OutDir {
+            dir: dir.to_path_buf(),
+            staged: Vec::new(),
+            staged_dirs: Vec::new(),
+            created,
+        };
         std::fs::create_dir_all(dir)
             .map_err(|e| InputError::new(&place, format!("cannot create the folder: {e}")))?;
         tempfile::Builder::new()
             .prefix(".washout-probe-")
             .tempfile_in(dir)
             .map_err(|e| InputError::new(&place, format!("the folder is not writable: {e}")))?;
-        Ok(OutDir {
-            dir: dir.to_path_buf(),
-            staged: Vec::new(),
-            staged_dirs: Vec::new(),
-        })
+        Ok(out)
     }
 
     /// The folder.
@@ -184,9 +195,10 @@ impl OutDir {
     /// Remove what an earlier run's manifest listed and this run does not write, then rename
     /// every staged folder and file into place (the manifest, if staged, last). Returns the
     /// final paths.
-    pub fn commit(self) -> Result<Vec<PathBuf>> {
+    pub fn commit(mut self) -> Result<Vec<PathBuf>> {
+        self.created.clear();
         let names = self.names();
-        for (name, temp) in self.staged_dirs {
+        for (name, temp) in std::mem::take(&mut self.staged_dirs) {
             let path = self.dir.join(&name);
             if path.is_dir() {
                 std::fs::remove_dir_all(&path)
@@ -210,7 +222,7 @@ impl OutDir {
                 }
             }
         }
-        let mut staged = self.staged;
+        let mut staged = std::mem::take(&mut self.staged);
         if let Some(k) = staged.iter().position(|(n, _)| n == MANIFEST) {
             let manifest = staged.remove(k);
             staged.push(manifest);
@@ -223,6 +235,20 @@ impl OutDir {
             written.push(path);
         }
         Ok(written)
+    }
+}
+
+impl Drop for OutDir {
+    /// A run that ends without committing (an error after the folder was prepared) removes
+    /// its staged files and folders, then the folders it created where they are empty.
+    fn drop(&mut self) {
+        self.staged.clear();
+        self.staged_dirs.clear();
+        for dir in &self.created {
+            if std::fs::remove_dir(dir).is_err() {
+                break;
+            }
+        }
     }
 }
 
@@ -455,6 +481,28 @@ mod tests {
         out.stage_dir("frames").unwrap();
         drop(out);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn an_abandoned_run_removes_only_the_empty_folders_it_created() {
+        let root = tempfile::tempdir().unwrap();
+        let deep = root.path().join("a/b/c");
+        let mut out = OutDir::prepare(&deep, "--out").unwrap();
+        out.write("a.csv", b"1").unwrap();
+        drop(out);
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
+        // A folder that held something, or existed before, stays.
+        std::fs::create_dir_all(root.path().join("a")).unwrap();
+        let out = OutDir::prepare(&deep, "--out").unwrap();
+        std::fs::write(root.path().join("a/b/note"), "x").unwrap();
+        drop(out);
+        assert!(!deep.exists());
+        assert!(root.path().join("a/b/note").exists());
+        // A committed run keeps its folders.
+        let mut out = OutDir::prepare(&deep, "--out").unwrap();
+        out.write("a.csv", b"1").unwrap();
+        out.commit().unwrap();
+        assert!(deep.join("a.csv").exists());
     }
 
     #[test]

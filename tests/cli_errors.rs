@@ -596,6 +596,8 @@ fn trim_failures_name_the_scenario_line_and_the_cause() {
             "controls.elevator_max_up_deg",
         ],
     );
+    // A failed trim leaves no empty output folder behind.
+    assert!(!Path::new(&out).exists(), "{out} was left behind");
 }
 
 #[test]
@@ -758,4 +760,53 @@ fn an_mpc_grid_the_qp_cannot_hold_is_refused_naming_it() {
             &["mpc.grid_s", "whole number of steps, 2 … 200"],
         );
     }
+}
+
+#[test]
+fn a_cueing_file_named_like_an_inline_variant_is_read_as_a_file() {
+    let dir = temp_dir("variant-file");
+    write(
+        &dir,
+        "classical:soft.toml",
+        "algorithm = \"classical\"\n[classical]\nscale = 0.3\n",
+    );
+    let scenario = write(&dir, "s.toml", SCENARIO_OK);
+    let run = |cueing: &str| {
+        Command::new(env!("CARGO_BIN_EXE_washout"))
+            .current_dir(&dir)
+            .args(["run", &scenario, "--cueing", cueing, "--out", "out"])
+            .output()
+            .unwrap()
+    };
+    let out = run("classical:soft.toml");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let json = std::fs::read_to_string(dir.join("out/run.json")).unwrap();
+    assert!(json.contains("\"scale\": 0.3"), "{json}");
+    assert!(dir.join("out/classical_soft.csv").exists());
+    // Without the file the same text is an inline variant, and not key=value.
+    std::fs::remove_file(dir.join("classical:soft.toml")).unwrap();
+    let out = run("classical:soft.toml");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("is not key=value"), "{err}");
+}
+
+/// `run --render` stages `frames/` before the flight: a folder there holding a file washout
+/// did not write is refused before any work (the trim below would fail after it).
+#[cfg(feature = "gui")]
+#[test]
+fn a_foreign_frames_folder_is_refused_before_the_flight() {
+    let dir = temp_dir("frames-first");
+    let out = dir.join("out");
+    std::fs::create_dir_all(out.join("frames")).unwrap();
+    std::fs::write(out.join("frames/notes.txt"), "mine").unwrap();
+    let fast = SCENARIO_OK.replace("airspeed_mps = 50.0", "airspeed_mps = 90.0");
+    let f = write(&dir, "fast.toml", &fast);
+    expect_input_error(
+        &["run", &f, "--render", "--out", out.to_str().unwrap()],
+        &["frames/", "notes.txt", "did not write"],
+        &out,
+    );
+    assert!(out.join("frames/notes.txt").exists());
 }

@@ -1,6 +1,7 @@
 //! `--render`: offscreen frames of a finished flight (needs the `gui` feature).
 
 use super::args::RenderArgs;
+use std::path::Path;
 use washout::error::{InputError, Result};
 use washout::outdir::OutDir;
 use washout::pipeline::RunResult;
@@ -22,9 +23,19 @@ pub fn check_renderer(render: bool) -> std::result::Result<(), InputError> {
     Ok(())
 }
 
-/// Render the frames into `out/frames/`, with a progress bar on stderr.
+/// The folder of `--out` the frames go into.
+pub const FOLDER: &str = "frames";
+
+/// Render the frames into `staged`, the folder `out` staged as [`FOLDER`], with a progress
+/// bar on stderr.
 #[cfg(feature = "gui")]
-pub fn render(out: &mut OutDir, result: &RunResult, rig: &Rig, args: &RenderArgs) -> Result<()> {
+pub fn render(
+    out: &mut OutDir,
+    staged: &Path,
+    result: &RunResult,
+    rig: &Rig,
+    args: &RenderArgs,
+) -> Result<()> {
     use washout::error::Error;
     use washout::render::frames::{FrameSettings, write_frames};
     let settings = FrameSettings {
@@ -44,20 +55,19 @@ pub fn render(out: &mut OutDir, result: &RunResult, rig: &Rig, args: &RenderArgs
         indicatif::ProgressStyle::with_template("rendering frames {bar:40} {pos}/{len} {elapsed}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let staged = out.stage_dir("frames")?;
-    let written = write_frames(&staged, &result.lanes, rig, &settings, |done, total| {
+    let written = write_frames(staged, &result.lanes, rig, &settings, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     });
     bar.finish_and_clear();
     written.map(|_| ()).map_err(|e| {
-        out.discard("frames");
+        out.discard(FOLDER);
         Error::internal(format!("rendering failed: {e}"))
     })
 }
 
 /// Without the renderer `check` has refused `--render` already.
 #[cfg(not(feature = "gui"))]
-pub fn render(_: &mut OutDir, _: &RunResult, _: &Rig, args: &RenderArgs) -> Result<()> {
+pub fn render(_: &mut OutDir, _: &Path, _: &RunResult, _: &Rig, args: &RenderArgs) -> Result<()> {
     Ok(check(args)?)
 }

@@ -296,7 +296,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
                 n += 1;
                 super::rig_test::print_changes(o, &mut rig_printed);
             }
-            super::rig_test::hold_at_park(o, super::rig_test::HOLD_AT_PARK_S);
+            super::rig_test::hold_at_park(o, super::rig_test::HOLD_AT_PARK_S, |_, _, _| {});
             Some(super::rig_test::finish(o, "live"))
         }
         None => None,

@@ -80,7 +80,11 @@ pub(super) fn wait_for_frame(start: Instant, n: u64, dt_s: f64) {
 
 /// Once parked, keep sending the park position for `hold_s` (a lost datagram or a
 /// controller that missed the last frames still ends at park).
-pub(super) fn hold_at_park(output: &mut RigOutput, hold_s: f64) {
+pub(super) fn hold_at_park(
+    output: &mut RigOutput,
+    hold_s: f64,
+    mut sent: impl FnMut(&RigOutput, f64, &[u8]),
+) {
     if !output.finished() {
         return;
     }
@@ -88,8 +92,18 @@ pub(super) fn hold_at_park(output: &mut RigOutput, hold_s: f64) {
     let dt = output.dt_s();
     for n in 0..(hold_s / dt).ceil() as u64 {
         wait_for_frame(start, n, dt);
-        output.frame(None);
+        let frame = output.frame(None).to_vec();
+        sent(output, n as f64 * dt, &frame);
     }
+}
+
+/// `--dry-run`'s line for a frame sent at `t_s`: the state, then the frame decoded back.
+fn print_frame(decoder: &FrameDecoder, output: &RigOutput, t_s: f64, frame: &[u8]) {
+    let line = match decoder.decode(frame) {
+        Ok(d) => decoder.describe(&d),
+        Err(e) => format!("undecodable frame: {e}"),
+    };
+    println!("{t_s:.3} {} {line}", output.state());
 }
 
 /// Seconds the park position is held on the wire after parking.
@@ -214,11 +228,7 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
         let frame = output.frame(target.as_ref()).to_vec();
         print_changes(&output, &mut printed);
         if args.dry_run {
-            let line = match decoder.decode(&frame) {
-                Ok(d) => decoder.describe(&d),
-                Err(e) => format!("undecodable frame: {e}"),
-            };
-            println!("{:.3} {} {line}", n as f64 * dt, output.state());
+            print_frame(&decoder, &output, n as f64 * dt, &frame);
         }
         if ending && output.finished() {
             break;
@@ -227,7 +237,13 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
             break;
         }
     }
-    hold_at_park(&mut output, HOLD_AT_PARK_S);
+    // The hold's frames follow the sweep's on the dry run's clock.
+    let held_from_s = start.elapsed().as_secs_f64();
+    hold_at_park(&mut output, HOLD_AT_PARK_S, |o, t, frame| {
+        if args.dry_run {
+            print_frame(&decoder, o, held_from_s + t, frame);
+        }
+    });
     let code = finish(&output, "rig-test")?;
     match cut_short {
         // Nothing, or only part, was tested: not a success (and not an internal error).

@@ -41,13 +41,20 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     let specs = parse_list(&args.cueing.cueing)?;
     super::frames::check(&args.render)?;
     let mut out = OutDir::prepare(&args.out.out, "--out")?;
+    // Staged before the flight: a `frames/` there that washout did not write is refused
+    // before any work, not after it.
+    let frames = if args.render.render {
+        Some(out.stage_dir(super::frames::FOLDER)?)
+    } else {
+        None
+    };
     let source = AircraftSource::scripted(&model, &scenario, rates.dt_s())?;
-    let (result, rendered) = if args.render.render {
+    let (result, rendered) = if let Some(frames) = frames {
         // The frames need the rows: kept in memory.
         let result = fly(source, &rig, &specs, rates)?;
         recorder::stage_lanes(&mut out, &result)?;
         // A rendering failure (no adapter) keeps the CSVs and run.json, then reports it.
-        let rendered = super::frames::render(&mut out, &result, &rig, &args.render);
+        let rendered = super::frames::render(&mut out, &frames, &result, &rig, &args.render);
         (result, rendered)
     } else {
         // Streamed to the CSVs: memory does not grow with the flight.

@@ -524,8 +524,11 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
             out.push(spec);
             continue;
         }
+        // A file that exists is read as a file even where its name looks like an inline
+        // variant (`classical:soft.toml`).
         if let Some((base, overrides)) = item.split_once(':')
             && let Ok(base) = base.parse::<Algorithm>()
+            && !std::path::Path::new(item).is_file()
         {
             out.push(inline_variant(item, base, overrides)?);
             continue;
@@ -543,11 +546,20 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
         let path = std::fs::canonicalize(item)
             .map(|p| p.display().to_string())
             .unwrap_or_else(|_| item.to_string());
-        let stem = std::path::Path::new(item)
+        // The file's stem is the default label, the characters a label may not hold as `_`.
+        let stem: String = std::path::Path::new(item)
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or("custom")
-            .to_string();
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || LABEL_PUNCTUATION.contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
         let mut spec = from_toml(&Source::new(item, &text), &stem)?;
         spec.choice = path;
         out.push(spec);

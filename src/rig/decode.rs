@@ -18,6 +18,8 @@ pub struct Decoded {
     pub counts: [Option<u32>; 6],
     /// MOOG: the command word.
     pub mcw: Option<u32>,
+    /// MOOG: the command's DOFs as sent: roll, pitch, heave, surge, yaw, lateral (rad, m).
+    pub dofs: Option<[f32; 6]>,
 }
 
 /// Decodes the frames of one profile on one platform.
@@ -55,6 +57,7 @@ impl FrameDecoder {
                     legs_m: self.scale.legs_m(&counts),
                     counts,
                     mcw: None,
+                    dofs: None,
                 })
             }
             _ => {
@@ -74,6 +77,7 @@ impl FrameDecoder {
                     legs_m,
                     counts: [None; 6],
                     mcw: Some(c.mcw),
+                    dofs: Some(c.dofs),
                 })
             }
         }
@@ -113,7 +117,15 @@ impl FrameDecoder {
             .map(|l| l.map_or("-".to_string(), |l| format!("{:.2}", l * 1e3)))
             .collect();
         match d.mcw {
-            Some(mcw) => format!("MCW {mcw}, legs {} mm", legs.join(" ")),
+            Some(mcw) => {
+                let [roll, pitch, heave, surge, yaw, lateral] =
+                    d.dofs.unwrap_or([0.0; 6]).map(f64::from);
+                format!(
+                    "MCW {mcw}, DOFs roll {roll:.4} pitch {pitch:.4} yaw {yaw:.4} rad, \
+                     surge {surge:.4} lateral {lateral:.4} heave {heave:.4} m, legs {} mm",
+                    legs.join(" ")
+                )
+            }
             None => {
                 let counts: Vec<String> = d
                     .counts
@@ -123,5 +135,40 @@ impl FrameDecoder {
                 format!("values {}, legs {} mm", counts.join(" "), legs.join(" "))
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `rig-test --dry-run` shows what a MOOG command carries: its word, its six DOFs as
+    /// sent and the legs they put the platform at.
+    #[test]
+    fn a_moog_command_is_described_with_its_dofs_and_legs() {
+        let rig = Rig::load("default").unwrap();
+        let decoder = FrameDecoder::new(&Profile::load("moog-6dof2000e").unwrap(), &rig);
+        let command = Command {
+            mcw: MCW_NEW_POSITION,
+            dofs: [0.05, -0.02, 0.01, 0.03, 0.0, -0.04],
+        };
+        let d = decoder.decode(&command.encode()).unwrap();
+        assert_eq!(d.dofs, Some(command.dofs));
+        let line = decoder.describe(&d);
+        for needle in [
+            "MCW 130",
+            "roll 0.0500",
+            "pitch -0.0200",
+            "heave 0.0100",
+            "surge 0.0300",
+            "lateral -0.0400",
+            "legs ",
+        ] {
+            assert!(line.contains(needle), "`{needle}` not in {line}");
+        }
+        assert!(
+            !line.contains(" - "),
+            "a position command has every leg: {line}"
+        );
     }
 }

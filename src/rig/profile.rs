@@ -253,7 +253,18 @@ impl Profile {
             Protocol::Template => DEFAULT_RATE_HZ,
             Protocol::Moog6dof2000e => MOOG_RATE_HZ,
         };
-        let rate_hz = c.range("rate_hz", file.rate_hz.unwrap_or(default_rate), 1.0, 1000.0)?;
+        // A MOOG base takes commands at its own 60 Hz frame rate; faster frames are not
+        // what its interface document describes.
+        let most_hz = match file.protocol {
+            Protocol::Template => 1000.0,
+            Protocol::Moog6dof2000e => MOOG_RATE_HZ,
+        };
+        let rate_hz = c.range(
+            "rate_hz",
+            file.rate_hz.unwrap_or(default_rate),
+            1.0,
+            most_hz,
+        )?;
         let s = &file.safety;
         c.range("safety.soft_start_s", s.soft_start_s, 0.5, 60.0)?;
         c.range("safety.park_s", s.park_s, 0.5, 60.0)?;
@@ -315,6 +326,10 @@ mod tests {
         assert!(moog.contains("park = \"neutral\""));
         let e = err(&moog.replace("park = \"neutral\"", "park = \"minimum\""));
         assert_eq!(e.field.as_deref(), Some("safety.park"), "{e}");
+        // Its frame rate is the interface's 60 Hz at most.
+        assert!(moog.contains("rate_hz = 60.0"));
+        let e = err(&moog.replace("rate_hz = 60.0", "rate_hz = 1000.0"));
+        assert_eq!(e.field.as_deref(), Some("rate_hz"), "{e}");
         let p = Profile::load("moog-6dof2000e").unwrap();
         let e = p.with_transport("serial:/dev/ttyUSB0").unwrap_err();
         assert!(e.to_string().contains("--port"), "{e}");

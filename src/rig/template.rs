@@ -74,15 +74,19 @@ pub fn parse(text: &str) -> Result<Vec<Token>, String> {
     let mut literal: Vec<u8> = Vec::new();
     let mut rest = text;
     while let Some(open) = rest.find('<') {
+        if rest[..open].contains('>') {
+            return Err(format!("`>` without `<` in `{}`", &rest[..open]));
+        }
         literal.extend_from_slice(&rest.as_bytes()[..open]);
         let after = &rest[open + 1..];
         let Some(close) = after.find('>') else {
             return Err(format!("`<` without `>` in `{}`", &rest[open..]));
         };
         let inner = &after[..close];
-        if let Some(k) = inner.strip_prefix("Axis").and_then(|s| s.strip_suffix('a')) {
-            match k.parse::<usize>() {
-                Ok(k @ 1..=6) => {
+        if let Some(digits) = inner.strip_prefix("Axis").and_then(|s| s.strip_suffix('a')) {
+            match digits.parse::<usize>() {
+                // One digit: `<Axis01a>` is not a SimTools name.
+                Ok(k @ 1..=6) if digits.len() == 1 => {
                     if !literal.is_empty() {
                         tokens.push(Token::Literal(std::mem::take(&mut literal)));
                     }
@@ -342,6 +346,9 @@ mod tests {
             "<256>",
             "<Axis1a",
             "<Axis1a>>",
+            "<Axis01a>",
+            "<Axis+1a>",
+            "a>b<Axis1a>",
             "text only",
             "<x>",
         ] {

@@ -94,6 +94,14 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
+/// Wall time (s) one pass of the live loop spends stepping the flight before it sends the
+/// rig's frames; the rest of a backlog is stepped on the next passes.
+const CATCH_UP_S: f64 = 0.002;
+
+/// Most rig frames sent in one pass of the live loop: the frames due since the last pass
+/// (more than one only at output rates near the loop's own, or after a stall).
+const MAX_FRAMES_PER_PASS: u64 = 4;
+
 pub fn live(args: LiveArgs) -> Result<ExitCode> {
     let rates = Rates::new(args.rate, args.log_rate)?;
     if !args.timeout.is_finite() || !(0.01..=10.0).contains(&args.timeout) {
@@ -153,7 +161,10 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         eprintln!("washout live: Enter = E-stop, Ctrl-C = park and exit");
     }
     let mut rig_printed = 0usize;
+    // Frame slots of the output rate passed so far (sent or skipped).
     let mut rig_frames: u64 = 0;
+    let mut skipped_frames: u64 = 0;
+    let mut behind_passes: u64 = 0;
     let name = args.source.clone();
     let link = LiveLink::open(&spec)?;
     eprintln!("washout live: {}", link.description);
@@ -184,6 +195,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     let mut accepted_at_status = 0u64;
     let mut pending_arrival: Option<Instant> = None;
     let mut latencies_ms: Vec<f64> = Vec::new();
+    let mut last_behind_warning = start - Duration::from_secs(2);
     loop {
         let now = Instant::now();
         let elapsed = now.duration_since(start).as_secs_f64();
@@ -207,13 +219,28 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         if let Some(at) = link.drain_into(flight.source_mut(), start) {
             pending_arrival = Some(at);
         }
-        // Catch up to wall time, at most 0.25 s of steps at once.
+        // Catch up to wall time, for at most CATCH_UP_S of wall time per pass, so the rig's
+        // frames below go out between the steps instead of in bursts after them.
         let target = (elapsed / rates.dt_s()).floor() as u64;
         let behind = target.saturating_sub(flight.steps());
-        if behind > (0.25 / rates.dt_s()) as u64 {
-            eprintln!("washout live: {behind} steps behind real time; skipping");
+        if behind as f64 * rates.dt_s() > 0.25 {
+            behind_passes += 1;
+            if now.duration_since(last_behind_warning) >= Duration::from_secs(1) {
+                eprintln!(
+                    "washout live: {:.2} s behind real time: this machine does not keep up \
+                     with --rate {} Hz and these lanes",
+                    behind as f64 * rates.dt_s(),
+                    rates.sim_hz
+                );
+                last_behind_warning = now;
+            }
         }
+        let mut backlog = false;
         while flight.steps() < target {
+            if (flight.steps() % 32 == 0) && now.elapsed().as_secs_f64() > CATCH_UP_S {
+                backlog = true;
+                break;
+            }
             let index = flight.steps();
             let Ok(step) = flight.step() else { break };
             if index % decimation == 0
@@ -240,11 +267,17 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
             if live.is_some() && matches!(o.state(), RigState::Connected | RigState::Parked) {
                 let _ = o.engage();
             }
+            // The frames due since the last pass, at most MAX_FRAMES_PER_PASS of them: after
+            // a stall the slots missed are skipped, not sent as a burst of the same frame.
             let dt_out = o.dt_s();
-            while (rig_frames as f64) * dt_out <= elapsed {
+            let due = ((elapsed / dt_out).floor() as u64 + 1).saturating_sub(rig_frames);
+            for _ in 0..due.min(MAX_FRAMES_PER_PASS) {
                 o.frame(live.as_ref());
-                rig_frames += 1;
             }
+            if due > MAX_FRAMES_PER_PASS {
+                skipped_frames += due - MAX_FRAMES_PER_PASS;
+            }
+            rig_frames += due;
             super::rig_test::print_changes(o, &mut rig_printed);
         }
         if let Some(at) = pending_arrival.take() {
@@ -277,7 +310,10 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
                 eprintln!("{line}");
             }
         }
-        std::thread::sleep(Duration::from_millis(1));
+        // No pause while a backlog of steps is left for the next pass.
+        if !backlog {
+            std::thread::sleep(Duration::from_millis(1));
+        }
     }
     if interactive {
         eprintln!();
@@ -303,6 +339,12 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     };
     if let Some(Err(e)) = rig_result {
         return Err(e);
+    }
+    if behind_passes > 0 || skipped_frames > 0 {
+        eprintln!(
+            "washout live: behind real time by more than 0.25 s on {behind_passes} passes; \
+             {skipped_frames} rig frame slots skipped after stalls"
+        );
     }
     let wall_s = start.elapsed().as_secs_f64();
     let stats = flight.source().stats();

@@ -60,8 +60,10 @@ impl<'a> Source<'a> {
                 .or(Some(1))
         });
         // Inside the k-th `[[name]]` table the field is `name[k-1].key`, as the checker
-        // names it (the parser's path has no index).
+        // names it (the parser's path has no index). Only where the parser gave a place: a
+        // missing field's line below is its table's first header, not its element's.
         if path.len() >= 2
+            && offset.is_some()
             && let Some(l) = line
             && let Some(index) = array_table_index(self.text, &path[0], l)
         {
@@ -133,13 +135,16 @@ fn array_table_index(text: &str, name: &str, line: usize) -> Option<usize> {
     let mut count = 0usize;
     let mut inside = false;
     for l in text.lines().take(line) {
-        let t = l.trim();
-        if let Some(header) = t.strip_prefix("[[").and_then(|h| h.split("]]").next()) {
-            inside = header.trim() == name;
+        // Header lines only ([`header_of`]: not the rows of a multi-line array).
+        let Some((keys, array)) = header_of(l) else {
+            continue;
+        };
+        if array && keys.len() == 1 {
+            inside = keys[0] == name;
             count += usize::from(inside);
-        } else if let Some(header) = t.strip_prefix('[').and_then(|h| h.split(']').next()) {
+        } else {
             // `[name.sub]` is a table of the current element.
-            inside = inside && header.trim().starts_with(&format!("{name}."));
+            inside = inside && keys.len() > 1 && keys[0] == name;
         }
     }
     (inside && count > 0).then(|| count - 1)
@@ -534,6 +539,18 @@ mod tests {
         assert_eq!(
             super::array_table_index("[[a]]\n[a.c]\ny=2\n", "a", 3),
             Some(0)
+        );
+        // Rows of a multi-line array are not headers.
+        let rows = "[[a]]\nx=1\n[[a]]\nm = [\n[1, 2],\n]\ny=2\n";
+        assert_eq!(super::array_table_index(rows, "a", 7), Some(1));
+        // A missing field: the parser points at its element's header.
+        let text = "name = \"s\"\n[[event]]\nt_s = 1.0\n[[event]]\n";
+        let e = super::Source::new("s.toml", text)
+            .parse::<Doc>()
+            .unwrap_err();
+        assert_eq!(
+            (e.line, e.field.as_deref()),
+            (Some(4), Some("event[1].t_s"))
         );
     }
 

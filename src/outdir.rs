@@ -77,19 +77,37 @@ impl OutDir {
         if dir.exists() && !dir.is_dir() {
             return Err(InputError::new(place, "exists and is not a folder"));
         }
-        let created: Vec<PathBuf> = dir
-            .ancestors()
-            .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
-            .map(Path::to_path_buf)
-            .collect();
-        let out = OutDir {
+        let mut out = OutDir {
             dir: dir.to_path_buf(),
             staged: Vec::new(),
             staged_dirs: Vec::new(),
-            created,
+            created: Vec::new(),
         };
-        std::fs::create_dir_all(dir)
-            .map_err(|e| InputError::new(&place, format!("cannot create the folder: {e}")))?;
+        // One level at a time, from the top: a folder counts as created by this run only
+        // where `create_dir` made it (not where it existed, or another process made it
+        // first), so the cleanup never removes a folder that was there before.
+        let mut levels: Vec<&Path> = dir
+            .ancestors()
+            .take_while(|a| !a.as_os_str().is_empty())
+            .collect();
+        levels.reverse();
+        for level in levels {
+            match std::fs::create_dir(level) {
+                Ok(()) => out.created.insert(0, level.to_path_buf()),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                // A level that exists but answers otherwise (a read-only mount above).
+                Err(_) if level.is_dir() => {}
+                Err(e) => {
+                    return Err(InputError::new(
+                        &place,
+                        format!("cannot create the folder {}: {e}", level.display()),
+                    ));
+                }
+            }
+        }
+        if !dir.is_dir() {
+            return Err(InputError::new(&place, "cannot create the folder"));
+        }
         tempfile::Builder::new()
             .prefix(".washout-probe-")
             .tempfile_in(dir)
@@ -491,6 +509,13 @@ mod tests {
         out.write("a.csv", b"1").unwrap();
         drop(out);
         assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
+        // A folder that existed before stays, even named through one that did not.
+        std::fs::create_dir(root.path().join("old")).unwrap();
+        let twisted = root.path().join("new/../old");
+        drop(OutDir::prepare(&twisted, "--out").unwrap());
+        assert!(root.path().join("old").is_dir());
+        assert!(!root.path().join("new").exists());
+        std::fs::remove_dir(root.path().join("old")).unwrap();
         // A folder that held something, or existed before, stays.
         std::fs::create_dir_all(root.path().join("a")).unwrap();
         let out = OutDir::prepare(&deep, "--out").unwrap();

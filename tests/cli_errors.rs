@@ -762,6 +762,8 @@ fn an_mpc_grid_the_qp_cannot_hold_is_refused_naming_it() {
     }
 }
 
+/// (Unix only: `:` cannot be in a Windows file name.)
+#[cfg(unix)]
 #[test]
 fn a_cueing_file_named_like_an_inline_variant_is_read_as_a_file() {
     let dir = temp_dir("variant-file");

@@ -98,10 +98,6 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// rig's frames; the rest of a backlog is stepped on the next passes.
 const CATCH_UP_S: f64 = 0.002;
 
-/// Most rig frames sent in one pass of the live loop: the frames due since the last pass
-/// (more than one only at output rates near the loop's own, or after a stall).
-const MAX_FRAMES_PER_PASS: u64 = 4;
-
 pub fn live(args: LiveArgs) -> Result<ExitCode> {
     let rates = Rates::new(args.rate, args.log_rate)?;
     if !args.timeout.is_finite() || !(0.01..=10.0).contains(&args.timeout) {
@@ -164,7 +160,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     // Frame slots of the output rate passed so far (sent or skipped).
     let mut rig_frames: u64 = 0;
     let mut skipped_frames: u64 = 0;
-    let mut behind_passes: u64 = 0;
+    let mut worst_behind_s: f64 = 0.0;
     let name = args.source.clone();
     let link = LiveLink::open(&spec)?;
     eprintln!("washout live: {}", link.description);
@@ -195,7 +191,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     let mut accepted_at_status = 0u64;
     let mut pending_arrival: Option<Instant> = None;
     let mut latencies_ms: Vec<f64> = Vec::new();
-    let mut last_behind_warning = start - Duration::from_secs(2);
+    let mut last_behind_warning: Option<Instant> = None;
     loop {
         let now = Instant::now();
         let elapsed = now.duration_since(start).as_secs_f64();
@@ -222,25 +218,31 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         // Catch up to wall time, for at most CATCH_UP_S of wall time per pass, so the rig's
         // frames below go out between the steps instead of in bursts after them.
         let target = (elapsed / rates.dt_s()).floor() as u64;
-        let behind = target.saturating_sub(flight.steps());
-        if behind as f64 * rates.dt_s() > 0.25 {
-            behind_passes += 1;
-            if now.duration_since(last_behind_warning) >= Duration::from_secs(1) {
-                eprintln!(
-                    "washout live: {:.2} s behind real time: this machine does not keep up \
-                     with --rate {} Hz and these lanes",
-                    behind as f64 * rates.dt_s(),
-                    rates.sim_hz
-                );
-                last_behind_warning = now;
-            }
+        let behind_s = target.saturating_sub(flight.steps()) as f64 * rates.dt_s();
+        worst_behind_s = worst_behind_s.max(behind_s);
+        if behind_s > 0.25
+            && last_behind_warning.is_none_or(|t| now.duration_since(t).as_secs() >= 1)
+        {
+            eprintln!(
+                "washout live: {behind_s:.2} s behind real time: this machine does not keep up \
+                 with --rate {} Hz and these lanes",
+                rates.sim_hz
+            );
+            last_behind_warning = Some(now);
         }
+        let stepping_since = Instant::now();
+        let mut stepped = 0u64;
         let mut backlog = false;
         while flight.steps() < target {
-            if (flight.steps() % 32 == 0) && now.elapsed().as_secs_f64() > CATCH_UP_S {
+            // At least 32 steps a pass, so a slow drain or warning never stalls the flight.
+            if stepped >= 32
+                && stepped.is_multiple_of(32)
+                && stepping_since.elapsed().as_secs_f64() > CATCH_UP_S
+            {
                 backlog = true;
                 break;
             }
+            stepped += 1;
             let index = flight.steps();
             let Ok(step) = flight.step() else { break };
             if index % decimation == 0
@@ -258,7 +260,9 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
             }
         }
         if let Some(o) = rig_out.as_mut() {
-            let fresh = flight.source().is_fresh(flight.t_s());
+            // Fresh on the wall clock: a flight behind real time must not keep a source that
+            // has stopped alive for its backlog.
+            let fresh = flight.source().is_fresh(elapsed);
             let live = flight
                 .last_rows()
                 .first()
@@ -267,17 +271,15 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
             if live.is_some() && matches!(o.state(), RigState::Connected | RigState::Parked) {
                 let _ = o.engage();
             }
-            // The frames due since the last pass, at most MAX_FRAMES_PER_PASS of them: after
-            // a stall the slots missed are skipped, not sent as a burst of the same frame.
-            let dt_out = o.dt_s();
-            let due = ((elapsed / dt_out).floor() as u64 + 1).saturating_sub(rig_frames);
-            for _ in 0..due.min(MAX_FRAMES_PER_PASS) {
+            // One frame when one is due; slots missed since the last pass are skipped, not
+            // sent back to back ([`super::pacing`]).
+            if let Some((slot, skipped)) =
+                super::pacing::slot_due(rig_frames, super::pacing::slot_at(elapsed, o.dt_s()))
+            {
                 o.frame(live.as_ref());
+                skipped_frames += skipped;
+                rig_frames = slot + 1;
             }
-            if due > MAX_FRAMES_PER_PASS {
-                skipped_frames += due - MAX_FRAMES_PER_PASS;
-            }
-            rig_frames += due;
             super::rig_test::print_changes(o, &mut rig_printed);
         }
         if let Some(at) = pending_arrival.take() {
@@ -322,17 +324,15 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     let rig_result = match rig_out.as_mut() {
         Some(o) => {
             // Park: keep sending at the output rate until at park (or the time is up).
-            let dt_out = o.dt_s();
             let park_start = Instant::now();
+            let mut pacer = super::pacing::FramePacer::new(park_start, o.dt_s(), 0);
             let limit_s = o.profile().safety.park_s + 10.0;
-            let mut n = 0u64;
             while !o.finished() && park_start.elapsed().as_secs_f64() < limit_s {
-                super::rig_test::wait_for_frame(park_start, n, dt_out);
+                pacer.wait();
                 o.frame(None);
-                n += 1;
                 super::rig_test::print_changes(o, &mut rig_printed);
             }
-            super::rig_test::hold_at_park(o, super::rig_test::HOLD_AT_PARK_S, |_, _, _| {});
+            super::rig_test::hold_at_park(o, super::rig_test::HOLD_AT_PARK_S, pacer, |_, _, _| {});
             Some(super::rig_test::finish(o, "live"))
         }
         None => None,
@@ -340,10 +340,10 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     if let Some(Err(e)) = rig_result {
         return Err(e);
     }
-    if behind_passes > 0 || skipped_frames > 0 {
+    if worst_behind_s > 0.25 || skipped_frames > 0 {
         eprintln!(
-            "washout live: behind real time by more than 0.25 s on {behind_passes} passes; \
-             {skipped_frames} rig frame slots skipped after stalls"
+            "washout live: at worst {worst_behind_s:.2} s behind real time; {skipped_frames} \
+             rig frame slots skipped (the loop was late for them)"
         );
     }
     let wall_s = start.elapsed().as_secs_f64();

@@ -11,6 +11,7 @@ mod fly;
 mod frames;
 mod live;
 mod output;
+mod pacing;
 mod rig_test;
 mod run;
 mod tune;

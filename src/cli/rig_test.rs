@@ -4,11 +4,12 @@
 //! decoded back to values and leg lengths.
 
 use super::args::PlatformArgs;
+use super::pacing::FramePacer;
 use std::io::{BufRead, IsTerminal};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 use washout::error::{Error, InputError, Result};
 use washout::platform::Rig;
 use washout::rig::sweep::{SEGMENTS, Sweep};
@@ -69,31 +70,26 @@ pub(super) fn load_profile(rig_arg: &str, port: Option<&str>) -> Result<Profile>
     })
 }
 
-/// Wait until the wall clock reaches frame `n` at interval `dt_s` after `start`.
-pub(super) fn wait_for_frame(start: Instant, n: u64, dt_s: f64) {
-    let due = start + Duration::from_secs_f64(n as f64 * dt_s);
-    let now = Instant::now();
-    if due > now {
-        std::thread::sleep(due - now);
-    }
-}
-
 /// Once parked, keep sending the park position for `hold_s` (a lost datagram or a
-/// controller that missed the last frames still ends at park).
+/// controller that missed the last frames still ends at park), on the slots of `pacer` (the
+/// caller's, so the hold's first frame comes one slot after the last one sent); `sent` gets
+/// each frame and its slot.
 pub(super) fn hold_at_park(
     output: &mut RigOutput,
     hold_s: f64,
-    mut sent: impl FnMut(&RigOutput, f64, &[u8]),
+    mut pacer: FramePacer,
+    mut sent: impl FnMut(&RigOutput, u64, &[u8]),
 ) {
     if !output.finished() {
         return;
     }
-    let start = Instant::now();
-    let dt = output.dt_s();
-    for n in 0..(hold_s / dt).ceil() as u64 {
-        wait_for_frame(start, n, dt);
+    let slots = (hold_s / output.dt_s()).ceil() as u64;
+    let first = pacer.wait();
+    let mut slot = first;
+    while slot < first + slots {
         let frame = output.frame(None).to_vec();
-        sent(output, n as f64 * dt, &frame);
+        sent(output, slot, &frame);
+        slot = pacer.wait();
     }
 }
 
@@ -172,8 +168,9 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
     // Why the sweep ended before it was complete (None: it completed).
     let mut cut_short: Option<String> = None;
     let limit = (output.profile().safety.park_s + 10.0) / dt;
-    for n in 0u64.. {
-        wait_for_frame(start, n, dt);
+    let mut pacer = FramePacer::new(start, dt, 0);
+    loop {
+        let n = pacer.wait();
         if !ending {
             if estop.load(Ordering::Relaxed) {
                 output.estop("Enter pressed (E-stop)");
@@ -237,13 +234,19 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
             break;
         }
     }
-    // The hold's frames follow the sweep's on the dry run's clock.
-    let held_from_s = start.elapsed().as_secs_f64();
-    hold_at_park(&mut output, HOLD_AT_PARK_S, |o, t, frame| {
+    // The hold's frames follow the sweep's on the same slots.
+    hold_at_park(&mut output, HOLD_AT_PARK_S, pacer, |o, slot, frame| {
         if args.dry_run {
-            print_frame(&decoder, o, held_from_s + t, frame);
+            print_frame(&decoder, o, slot as f64 * dt, frame);
         }
     });
+    if pacer.skipped > 0 {
+        eprintln!(
+            "washout rig-test: {} frame slots skipped after stalls (the sweep ran that much \
+             later)",
+            pacer.skipped
+        );
+    }
     let code = finish(&output, "rig-test")?;
     match cut_short {
         // Nothing, or only part, was tested: not a success (and not an internal error).

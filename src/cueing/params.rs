@@ -475,24 +475,7 @@ fn inline_variant(
             None => body += &format!("{key} = {value}\n"),
         }
     }
-    let mut label: String = item
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || LABEL_PUNCTUATION.contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    // Labels name files (at most 100 bytes): a long variant keeps its first 83 bytes and a
-    // hash of the whole text, so two long variants never share a label.
-    if label.len() > 100 {
-        let hash = item.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        });
-        label = format!("{}-{hash:016x}", &label[..83]);
-    }
+    let label = label_of(item);
     let mut text = format!("algorithm = \"{base}\"\nlabel = \"{label}\"\n[{table}]\n{body}");
     if !block.is_empty() {
         text += &format!("[deadzone]\n{block}");
@@ -504,6 +487,33 @@ fn inline_variant(
         })?;
     spec.choice = item.to_string();
     Ok(spec)
+}
+
+/// A lane label made from `text` (an inline variant, or a file's stem): the characters a
+/// label may not hold as `_`, leading dots dropped, and a text too long for a file name cut
+/// to its first 83 bytes and a hash of the whole (two long texts never share a label).
+fn label_of(text: &str) -> String {
+    let label: String = text
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || LABEL_PUNCTUATION.contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let label = label.trim_start_matches('.');
+    if label.len() > MAX_LABEL_BYTES {
+        let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        });
+        format!("{}-{hash:016x}", &label[..83])
+    } else if label.is_empty() {
+        "custom".to_string()
+    } else {
+        label.to_string()
+    }
 }
 
 /// Parse a comma-separated list of names, files and inline variants, or `all`.
@@ -546,20 +556,27 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
         let path = std::fs::canonicalize(item)
             .map(|p| p.display().to_string())
             .unwrap_or_else(|_| item.to_string());
-        // The file's stem is the default label, the characters a label may not hold as `_`.
-        let stem: String = std::path::Path::new(item)
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("custom")
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || LABEL_PUNCTUATION.contains(c) {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect();
+        // The file's stem is the default label ([`label_of`]); where the file sets none and
+        // the stem's label is still refused (a reserved name), the message says where it
+        // came from.
+        let stem = label_of(
+            &std::path::Path::new(item)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        );
+        let sets_label = text
+            .parse::<toml::Table>()
+            .is_ok_and(|t| t.contains_key("label"));
+        if !sets_label && let Err(why) = check_label(&stem) {
+            return Err(InputError::new(
+                item,
+                format!(
+                    "the file sets no `label`, so its name gives the lane label, and {why}; \
+                     set `label = \"…\"` in the file"
+                ),
+            ));
+        }
         let mut spec = from_toml(&Source::new(item, &text), &stem)?;
         spec.choice = path;
         out.push(spec);
@@ -686,6 +703,31 @@ mod tests {
         let b = parse_list(&long.replace("y.lp_wn=1", "y.lp_wn=2")).unwrap();
         assert!(a[0].label.len() <= 100);
         assert_ne!(a[0].label, b[0].label);
+    }
+
+    #[test]
+    fn labels_from_names_are_file_names() {
+        assert_eq!(label_of("classical:soft"), "classical_soft");
+        assert_eq!(label_of(".hidden"), "hidden");
+        assert_eq!(label_of(""), "custom");
+        assert_eq!(label_of("höhe"), "h_he");
+        let long = "x".repeat(150);
+        assert!(label_of(&long).len() <= MAX_LABEL_BYTES);
+        assert_ne!(label_of(&long), label_of(&"x".repeat(151)));
+        for t in ["classical:soft", ".hidden", "", "höhe", &long] {
+            assert!(check_label(&label_of(t)).is_ok(), "{t}");
+        }
+        // A reserved stem is named as coming from the file's name.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("metrics.toml");
+        std::fs::write(&path, "algorithm = \"classical\"\n").unwrap();
+        let e = parse_list(path.to_str().unwrap()).unwrap_err().to_string();
+        assert!(
+            e.contains("sets no `label`") && e.contains("metrics"),
+            "{e}"
+        );
+        std::fs::write(&path, "algorithm = \"classical\"\nlabel = \"m\"\n").unwrap();
+        assert_eq!(parse_list(path.to_str().unwrap()).unwrap()[0].label, "m");
     }
 
     #[test]

@@ -1,9 +1,11 @@
 //! `washout live --source SOURCE`: motion from a running simulator through every algorithm
 //! in real time. The socket (or the replayed file) is read on its own thread
 //! ([`LiveLink`]); the flight steps at the fixed rate on this one, with flight time = wall time
-//! since the start.
+//! since the start while this machine keeps up (behind it, the flight catches up in passes
+//! of about 2 ms, and the rig's frames are paced by the clock, [`super::pacing`]).
 
 use super::args::PlatformArgs;
+use super::pacing::FramePacer;
 use std::io::IsTerminal;
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -157,9 +159,8 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         eprintln!("washout live: Enter = E-stop, Ctrl-C = park and exit");
     }
     let mut rig_printed = 0usize;
-    // Frame slots of the output rate passed so far (sent or skipped).
-    let mut rig_frames: u64 = 0;
-    let mut skipped_frames: u64 = 0;
+    // The rig's frame slots, from the loop's start (live, then the park).
+    let mut rig_pacer: Option<FramePacer> = None;
     let mut worst_behind_s: f64 = 0.0;
     let name = args.source.clone();
     let link = LiveLink::open(&spec)?;
@@ -271,14 +272,14 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
             if live.is_some() && matches!(o.state(), RigState::Connected | RigState::Parked) {
                 let _ = o.engage();
             }
-            // One frame when one is due; slots missed since the last pass are skipped, not
-            // sent back to back ([`super::pacing`]).
-            if let Some((slot, skipped)) =
-                super::pacing::slot_due(rig_frames, super::pacing::slot_at(elapsed, o.dt_s()))
+            // One frame when one is due by the clock now (the stepping took time): slots
+            // missed are skipped, never sent back to back ([`super::pacing`]).
+            if rig_pacer
+                .get_or_insert_with(|| FramePacer::new(start, o.dt_s(), 0))
+                .due(start.elapsed().as_secs_f64())
+                .is_some()
             {
                 o.frame(live.as_ref());
-                skipped_frames += skipped;
-                rig_frames = slot + 1;
             }
             super::rig_test::print_changes(o, &mut rig_printed);
         }
@@ -324,12 +325,15 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     let rig_result = match rig_out.as_mut() {
         Some(o) => {
             // Park: keep sending at the output rate until at park (or the time is up).
-            let park_start = Instant::now();
-            let mut pacer = super::pacing::FramePacer::new(park_start, o.dt_s(), 0);
-            let limit_s = o.profile().safety.park_s + 10.0;
-            while !o.finished() && park_start.elapsed().as_secs_f64() < limit_s {
+            // On the live loop's clock (its next slot), and limited in frames: the park
+            // advances one step a frame.
+            let pacer = rig_pacer.get_or_insert_with(|| FramePacer::new(start, o.dt_s(), 0));
+            let limit_frames = ((o.profile().safety.park_s + 10.0) / o.dt_s()).ceil() as u64;
+            let mut parked_frames = 0u64;
+            while !o.finished() && parked_frames < limit_frames {
                 pacer.wait();
                 o.frame(None);
+                parked_frames += 1;
                 super::rig_test::print_changes(o, &mut rig_printed);
             }
             super::rig_test::hold_at_park(o, super::rig_test::HOLD_AT_PARK_S, pacer, |_, _, _| {});
@@ -340,6 +344,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     if let Some(Err(e)) = rig_result {
         return Err(e);
     }
+    let skipped_frames = rig_pacer.map_or(0, |p| p.skipped);
     if worst_behind_s > 0.25 || skipped_frames > 0 {
         eprintln!(
             "washout live: at worst {worst_behind_s:.2} s behind real time; {skipped_frames} \

@@ -18,13 +18,15 @@ pub fn slot_at(elapsed_s: f64, dt_s: f64) -> u64 {
     (elapsed_s / dt_s + 1e-9).floor().max(0.0) as u64
 }
 
-/// Frame slots of interval `dt_s` from `start`: [`FramePacer::wait`] returns when the next
-/// one is due, skipping those a stall missed.
+/// Frame slots of interval `dt_s` from `start`: a frame goes out in a slot that has begun,
+/// at least half a slot after the last one, and the slots a late caller missed are skipped.
 #[derive(Debug, Clone, Copy)]
 pub struct FramePacer {
     start: Instant,
     dt_s: f64,
     next: u64,
+    /// When the last slot was handed out (s after `start`).
+    last_s: Option<f64>,
     /// Slots skipped so far.
     pub skipped: u64,
 }
@@ -36,21 +38,36 @@ impl FramePacer {
             start,
             dt_s,
             next: first,
+            last_s: None,
             skipped: 0,
         }
     }
 
-    /// Wait for the next slot due and return its index.
+    /// The slot to send a frame in at `now_s` (s after `start`), if one is due; `None`
+    /// otherwise (the next slot has not begun, or the last frame went out less than half a
+    /// slot ago).
+    pub fn due(&mut self, now_s: f64) -> Option<u64> {
+        if self.last_s.is_some_and(|t| now_s - t < 0.5 * self.dt_s) {
+            return None;
+        }
+        let (slot, skipped) = slot_due(self.next, slot_at(now_s, self.dt_s))?;
+        self.skipped += skipped;
+        self.next = slot + 1;
+        self.last_s = Some(now_s);
+        Some(slot)
+    }
+
+    /// Wait for the next slot due ([`FramePacer::due`]) and return its index.
     pub fn wait(&mut self) -> u64 {
         loop {
-            let elapsed_s = self.start.elapsed().as_secs_f64();
-            if let Some((slot, skipped)) = slot_due(self.next, slot_at(elapsed_s, self.dt_s)) {
-                self.skipped += skipped;
-                self.next = slot + 1;
+            let now_s = self.start.elapsed().as_secs_f64();
+            if let Some(slot) = self.due(now_s) {
                 return slot;
             }
-            let due_s = self.next as f64 * self.dt_s;
-            std::thread::sleep(Duration::from_secs_f64((due_s - elapsed_s).max(0.0)));
+            let slot_start_s = self.next as f64 * self.dt_s;
+            let spaced_s = self.last_s.map_or(0.0, |t| t + 0.5 * self.dt_s);
+            let wake_s = slot_start_s.max(spaced_s);
+            std::thread::sleep(Duration::from_secs_f64((wake_s - now_s).clamp(0.0, 1.0)));
         }
     }
 }
@@ -67,6 +84,15 @@ mod tests {
         assert_eq!(slot_due(5, 9), Some((9, 4)));
         assert_eq!(slot_at(0.03, 0.01), 3);
         assert_eq!(slot_at(0.0299, 0.01), 2);
+        // Never within half a slot of the last frame, even late in a slot.
+        let mut pacer = FramePacer::new(Instant::now(), 0.01, 0);
+        assert_eq!(pacer.due(0.008), Some(0));
+        assert_eq!(pacer.due(0.0101), None);
+        assert_eq!(pacer.due(0.0131), Some(1));
+        assert_eq!(pacer.due(0.0135), None);
+        // A stall: slots 2…4 skipped, 5 sent.
+        assert_eq!(pacer.due(0.0501), Some(5));
+        assert_eq!(pacer.skipped, 3);
     }
 
     #[test]

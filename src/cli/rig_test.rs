@@ -70,26 +70,23 @@ pub(super) fn load_profile(rig_arg: &str, port: Option<&str>) -> Result<Profile>
     })
 }
 
-/// Once parked, keep sending the park position for `hold_s` (a lost datagram or a
-/// controller that missed the last frames still ends at park), on the slots of `pacer` (the
-/// caller's, so the hold's first frame comes one slot after the last one sent); `sent` gets
-/// each frame and its slot.
+/// Once parked, keep sending the park position for `hold_s` worth of frames (a lost
+/// datagram or a controller that missed the last frames still ends at park), on the slots
+/// of `pacer` (the caller's, so the hold's first frame comes one slot after the last one
+/// sent); `sent` gets each frame and its slot.
 pub(super) fn hold_at_park(
     output: &mut RigOutput,
     hold_s: f64,
-    mut pacer: FramePacer,
+    pacer: &mut FramePacer,
     mut sent: impl FnMut(&RigOutput, u64, &[u8]),
 ) {
     if !output.finished() {
         return;
     }
-    let slots = (hold_s / output.dt_s()).ceil() as u64;
-    let first = pacer.wait();
-    let mut slot = first;
-    while slot < first + slots {
+    for _ in 0..(hold_s / output.dt_s()).ceil() as u64 {
+        let slot = pacer.wait();
         let frame = output.frame(None).to_vec();
         sent(output, slot, &frame);
-        slot = pacer.wait();
     }
 }
 
@@ -164,7 +161,9 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
     let mut engaged_frames: u64 = 0;
     let mut segment = None;
     let mut ending = false;
-    let mut deadline: Option<u64> = None;
+    // Frames sent since the sweep began to end: the park advances one step a frame, so its
+    // time limit counts frames, not slots of the clock.
+    let mut frames_ending: u64 = 0;
     // Why the sweep ended before it was complete (None: it completed).
     let mut cut_short: Option<String> = None;
     let limit = (output.profile().safety.park_s + 10.0) / dt;
@@ -219,8 +218,8 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
             ending = true;
             None
         };
-        if ending && deadline.is_none() {
-            deadline = Some(n + limit as u64);
+        if ending {
+            frames_ending += 1;
         }
         let frame = output.frame(target.as_ref()).to_vec();
         print_changes(&output, &mut printed);
@@ -230,12 +229,12 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
         if ending && output.finished() {
             break;
         }
-        if deadline.is_some_and(|d| n >= d) {
+        if frames_ending as f64 >= limit {
             break;
         }
     }
     // The hold's frames follow the sweep's on the same slots.
-    hold_at_park(&mut output, HOLD_AT_PARK_S, pacer, |o, slot, frame| {
+    hold_at_park(&mut output, HOLD_AT_PARK_S, &mut pacer, |o, slot, frame| {
         if args.dry_run {
             print_frame(&decoder, o, slot as f64 * dt, frame);
         }

@@ -565,10 +565,11 @@ pub fn parse_list(list: &str) -> Result<Vec<AlgorithmSpec>, InputError> {
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default(),
         );
-        let sets_label = text
+        // Not for a file that is not TOML: its syntax error comes first, below.
+        let sets_no_label = text
             .parse::<toml::Table>()
-            .is_ok_and(|t| t.contains_key("label"));
-        if !sets_label && let Err(why) = check_label(&stem) {
+            .is_ok_and(|t| !t.contains_key("label"));
+        if sets_no_label && let Err(why) = check_label(&stem) {
             return Err(InputError::new(
                 item,
                 format!(

@@ -134,7 +134,21 @@ pub fn read_named(
 fn array_table_index(text: &str, name: &str, line: usize) -> Option<usize> {
     let mut count = 0usize;
     let mut inside = false;
+    // Inside a multi-line string (`"""` or `'''`), nothing is a header.
+    let mut in_string: Option<&str> = None;
     for l in text.lines().take(line) {
+        for quote in ["\"\"\"", "'''"] {
+            if in_string.is_none_or(|q| q == quote) && l.matches(quote).count() % 2 == 1 {
+                in_string = if in_string.is_some() {
+                    None
+                } else {
+                    Some(quote)
+                };
+            }
+        }
+        if in_string.is_some() {
+            continue;
+        }
         // Header lines only ([`header_of`]: not the rows of a multi-line array).
         let Some((keys, array)) = header_of(l) else {
             continue;
@@ -540,6 +554,9 @@ mod tests {
             super::array_table_index("[[a]]\n[a.c]\ny=2\n", "a", 3),
             Some(0)
         );
+        // Nor a header in a multi-line string.
+        let quoted = "d = \"\"\"\n[[a]]\n\"\"\"\n[[a]]\nx=1\n[[a]]\ny=2\n";
+        assert_eq!(super::array_table_index(quoted, "a", 7), Some(1));
         // Rows of a multi-line array are not headers.
         let rows = "[[a]]\nx=1\n[[a]]\nm = [\n[1, 2],\n]\ny=2\n";
         assert_eq!(super::array_table_index(rows, "a", 7), Some(1));

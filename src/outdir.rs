@@ -175,7 +175,7 @@ impl OutDir {
                 )
                 .into());
             }
-            if let Some(foreign) = foreign_entry(&existing, 0) {
+            if let Some(foreign) = foreign_entry(&existing, &[]) {
                 return Err(InputError::new(
                     place,
                     format!(
@@ -228,6 +228,11 @@ impl OutDir {
         for old in previous_files(&self.dir) {
             if !names.contains(&old) {
                 let path = self.dir.join(&old);
+                // An earlier run's folder goes only while it holds nothing but washout's
+                // files; one the user has put something in stays as it is.
+                if path.is_dir() && foreign_entry(&path, &[]).is_some() {
+                    continue;
+                }
                 let removed = if path.is_dir() {
                     std::fs::remove_dir_all(&path)
                 } else {
@@ -270,14 +275,55 @@ impl Drop for OutDir {
     }
 }
 
-/// Files other than `.png`, `.csv` and `.md` that washout writes into a staged folder
-/// (`frames/adapter.txt`: the GPU adapter that rendered the frames).
-const STAGED_FOLDER_FILES: &[&str] = &["adapter.txt"];
+/// `prefix`, then at least one digit and only digits, then `suffix` (`frame_00012.png`).
+fn numbered(name: &str, prefix: &str, suffix: &str) -> bool {
+    name.strip_prefix(prefix)
+        .and_then(|rest| rest.strip_suffix(suffix))
+        .is_some_and(|digits| !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()))
+}
 
-/// The first entry under `dir` that washout does not write into a staged folder (anything
-/// but `.png`, `.csv` and `.md` files, [`STAGED_FOLDER_FILES`] and folders of them, four
-/// levels deep at most).
-fn foreign_entry(dir: &Path, depth: usize) -> Option<PathBuf> {
+/// A seed figure's picture: `seedNNN-figNN-words.png` (`seed001-fig07-throttle-fx.png`).
+fn is_figure_name(name: &str) -> bool {
+    let Some(rest) = name
+        .strip_prefix("seed")
+        .and_then(|r| r.strip_suffix(".png"))
+    else {
+        return false;
+    };
+    let b = rest.as_bytes();
+    b.len() > 9
+        && b[..3].iter().all(u8::is_ascii_digit)
+        && &rest[3..7] == "-fig"
+        && b[7..9].iter().all(u8::is_ascii_digit)
+        && rest[9..]
+            .bytes()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == b'-')
+}
+
+/// Whether a file at `parts` (its path inside a staged folder, folder names first) is one
+/// washout writes there, by its exact naming: `frames/` holds `frames.csv`, `adapter.txt`
+/// (the GPU adapter that rendered them), `side_by_side_NNNNN.png` and, in one folder per
+/// lane, `frame_NNNNN.png`; `seed-figures/` holds the figures ([`is_figure_name`]). A file
+/// that is only *like* them (any `.png`) is the user's: a rerun that replaced the folder had
+/// deleted a user's picture left there without a word.
+fn written_by_washout(parts: &[String]) -> bool {
+    match parts {
+        [name] => {
+            name == "frames.csv"
+                || name == "adapter.txt"
+                || numbered(name, "side_by_side_", ".png")
+                || is_figure_name(name)
+                || name.starts_with(".washout-")
+        }
+        [lane, name] => is_plain_name(lane) && numbered(name, "frame_", ".png"),
+        _ => false,
+    }
+}
+
+/// The first entry under the staged folder `dir` that washout does not write there
+/// ([`written_by_washout`]; folders: one level of lane folders), `parts` being the path
+/// of `dir` inside it so far.
+fn foreign_entry(dir: &Path, parts: &[String]) -> Option<PathBuf> {
     let entries = match std::fs::read_dir(dir) {
         Ok(entries) => entries,
         Err(_) => return Some(dir.to_path_buf()),
@@ -287,24 +333,16 @@ fn foreign_entry(dir: &Path, depth: usize) -> Option<PathBuf> {
             return Some(dir.to_path_buf());
         };
         let path = entry.path();
-        let name = entry.file_name().to_string_lossy().to_string();
-        let kind = entry.file_type().ok();
-        let ours = match kind {
-            Some(k) if k.is_dir() => depth < 4 && is_plain_name(&name),
-            Some(k) if k.is_file() => {
-                is_output_name(&name)
-                    || STAGED_FOLDER_FILES.contains(&name.as_str())
-                    || name.starts_with(".washout-")
+        let mut here = parts.to_vec();
+        here.push(entry.file_name().to_string_lossy().to_string());
+        match entry.file_type() {
+            Ok(k) if k.is_dir() && here.len() == 1 && is_plain_name(&here[0]) => {
+                if let Some(f) = foreign_entry(&path, &here) {
+                    return Some(f);
+                }
             }
-            _ => false,
-        };
-        if !ours {
-            return Some(path);
-        }
-        if kind.is_some_and(|k| k.is_dir())
-            && let Some(f) = foreign_entry(&path, depth + 1)
-        {
-            return Some(f);
+            Ok(k) if k.is_file() && written_by_washout(&here) => {}
+            _ => return Some(path),
         }
     }
     None
@@ -390,11 +428,11 @@ mod tests {
         assert!(!dir.path().join("a.csv").exists());
         out.write("b.csv", b"2").unwrap();
         let frames = out.stage_dir("frames").unwrap();
-        std::fs::write(frames.join("f.png"), b"png").unwrap();
+        std::fs::write(frames.join("side_by_side_00000.png"), b"png").unwrap();
         assert!(!dir.path().join("frames").exists());
         out.commit().unwrap();
         assert!(dir.path().join("b.csv").exists());
-        assert!(dir.path().join("frames/f.png").exists());
+        assert!(dir.path().join("frames/side_by_side_00000.png").exists());
         let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
         out.write("a.csv", b"3").unwrap();
         out.write("run.json", &manifest(&["a.csv"])).unwrap();
@@ -475,17 +513,41 @@ mod tests {
     fn a_staged_folder_does_not_replace_files_washout_did_not_write() {
         let dir = tempfile::tempdir().unwrap();
         let figures = dir.path().join("seed-figures");
-        std::fs::create_dir_all(figures.join("sub")).unwrap();
-        std::fs::write(figures.join("sub").join("a.png"), b"1").unwrap();
+        std::fs::create_dir_all(figures.join("classical")).unwrap();
+        std::fs::write(figures.join("classical").join("frame_00001.png"), b"1").unwrap();
+        std::fs::write(figures.join("seed001-fig07-throttle-fx.png"), b"1").unwrap();
         std::fs::write(figures.join("adapter.txt"), b"lavapipe").unwrap();
         let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
         out.stage_dir("seed-figures").unwrap();
         out.commit().unwrap();
-        std::fs::write(figures.join("notes.txt"), b"mine").unwrap();
+        // A note, or a picture only named like washout's, is the user's.
+        for (mine, shown) in [
+            ("notes.txt", "notes.txt"),
+            ("holiday.png", "holiday.png"),
+            ("sub/deeper/frame_00001.png", "deeper"),
+            ("classical/frame_1x.png", "frame_1x.png"),
+        ] {
+            let path = figures.join(mine);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(&path, b"mine").unwrap();
+            let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
+            let e = out.stage_dir("seed-figures").unwrap_err().to_string();
+            assert!(e.contains(shown), "{mine}: {e}");
+            assert!(path.exists());
+            std::fs::remove_file(&path).unwrap();
+        }
+        // An earlier run's folder that this run does not write goes only while it holds
+        // nothing but washout's files.
+        let frames = dir.path().join("frames");
+        std::fs::create_dir_all(&frames).unwrap();
+        std::fs::write(frames.join("holiday.png"), b"mine").unwrap();
+        std::fs::write(dir.path().join("run.json"), manifest(&["frames"])).unwrap();
         let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
-        let e = out.stage_dir("seed-figures").unwrap_err().to_string();
-        assert!(e.contains("notes.txt"), "{e}");
-        assert!(figures.join("notes.txt").exists());
+        out.write("run.json", &manifest(&[])).unwrap();
+        out.commit().unwrap();
+        assert!(frames.join("holiday.png").exists());
+        std::fs::remove_dir_all(&frames).unwrap();
+        let mut out = OutDir::prepare(dir.path(), "--out").unwrap();
         std::fs::write(dir.path().join("frames"), b"a file").unwrap();
         let e = out.stage_dir("frames").unwrap_err().to_string();
         assert!(e.contains("not a folder"), "{e}");

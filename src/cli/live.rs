@@ -101,7 +101,14 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 const CATCH_UP_S: f64 = 0.002;
 
 pub fn live(args: LiveArgs) -> Result<ExitCode> {
-    let rates = Rates::new(args.rate, args.log_rate)?;
+    // The log rate only matters with --record: without it, a --rate below the default log
+    // rate is not refused for an option that is not in use.
+    let log_rate = if args.record.is_some() {
+        args.log_rate
+    } else {
+        args.log_rate.min(args.rate)
+    };
+    let rates = Rates::new(args.rate, log_rate)?;
     if !args.timeout.is_finite() || !(0.01..=10.0).contains(&args.timeout) {
         return Err(InputError::new("--timeout", "must be 0.01…10 s").into());
     }

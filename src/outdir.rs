@@ -293,7 +293,7 @@ fn is_figure_name(name: &str) -> bool {
     let b = rest.as_bytes();
     b.len() > 9
         && b[..3].iter().all(u8::is_ascii_digit)
-        && &rest[3..7] == "-fig"
+        && &b[3..7] == b"-fig"
         && b[7..9].iter().all(u8::is_ascii_digit)
         && rest[9..]
             .bytes()
@@ -526,6 +526,7 @@ mod tests {
             ("holiday.png", "holiday.png"),
             ("sub/deeper/frame_00001.png", "deeper"),
             ("classical/frame_1x.png", "frame_1x.png"),
+            ("seed001-fiéxyz.png", "seed001-fiéxyz.png"),
         ] {
             let path = figures.join(mine);
             std::fs::create_dir_all(path.parent().unwrap()).unwrap();

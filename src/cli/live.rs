@@ -166,8 +166,6 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         eprintln!("washout live: Enter = E-stop, Ctrl-C = park and exit");
     }
     let mut rig_printed = 0usize;
-    // The rig's frame slots, from the loop's start (live, then the park).
-    let mut rig_pacer: Option<FramePacer> = None;
     let mut worst_behind_s: f64 = 0.0;
     let name = args.source.clone();
     let link = LiveLink::open(&spec)?;
@@ -194,6 +192,10 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
     let interactive = std::io::stderr().is_terminal();
     let status_every = Duration::from_millis(if interactive { 250 } else { 10_000 });
     let start = Instant::now();
+    // The rig's frame slots, from the loop's start (live, then the park).
+    let mut rig_pacer = rig_out
+        .as_ref()
+        .map(|o| FramePacer::new(start, o.dt_s(), 0));
     let cpu_start = cpu_time_s();
     let mut last_status = start;
     let mut accepted_at_status = 0u64;
@@ -267,7 +269,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
                 }
             }
         }
-        if let Some(o) = rig_out.as_mut() {
+        if let (Some(o), Some(pacer)) = (rig_out.as_mut(), rig_pacer.as_mut()) {
             // Fresh on the wall clock: a flight behind real time must not keep a source that
             // has stopped alive for its backlog.
             let fresh = flight.source().is_fresh(elapsed);
@@ -281,11 +283,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
             }
             // One frame when one is due by the clock now (the stepping took time): slots
             // missed are skipped, never sent back to back ([`super::pacing`]).
-            if rig_pacer
-                .get_or_insert_with(|| FramePacer::new(start, o.dt_s(), 0))
-                .due(start.elapsed().as_secs_f64())
-                .is_some()
-            {
+            if pacer.due(start.elapsed().as_secs_f64()).is_some() {
                 o.frame(live.as_ref());
             }
             super::rig_test::print_changes(o, &mut rig_printed);
@@ -329,12 +327,11 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
         eprintln!();
     }
     drop(link);
-    let rig_result = match rig_out.as_mut() {
-        Some(o) => {
+    let rig_result = match (rig_out.as_mut(), rig_pacer.as_mut()) {
+        (Some(o), Some(pacer)) => {
             // Park: keep sending at the output rate until at park (or the time is up).
             // On the live loop's clock (its next slot), and limited in frames: the park
             // advances one step a frame.
-            let pacer = rig_pacer.get_or_insert_with(|| FramePacer::new(start, o.dt_s(), 0));
             let limit_frames = ((o.profile().safety.park_s + 10.0) / o.dt_s()).ceil() as u64;
             let mut parked_frames = 0u64;
             while !o.finished() && parked_frames < limit_frames {
@@ -346,7 +343,7 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
             super::rig_test::hold_at_park(o, super::rig_test::HOLD_AT_PARK_S, pacer, |_, _, _| {});
             Some(super::rig_test::finish(o, "live"))
         }
-        None => None,
+        _ => None,
     };
     if let Some(Err(e)) = rig_result {
         return Err(e);

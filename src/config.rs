@@ -68,6 +68,9 @@ impl<'a> Source<'a> {
             && let Some(index) = array_table_index(self.text, &path[0], l)
         {
             path[0] = format!("{}[{index}]", path[0]);
+        } else if let Some(o) = offset {
+            // An inline array (`event = [{…}, {…}]`): the element whose span holds the place.
+            path = indexed_by_span(self.text, &path, o);
         }
         let mut err = InputError::new(&self.name, message).at_line(line);
         if !path.is_empty() {
@@ -162,6 +165,52 @@ fn array_table_index(text: &str, name: &str, line: usize) -> Option<usize> {
         }
     }
     (inside && count > 0).then(|| count - 1)
+}
+
+/// `path` with `[k]` added to each key whose value is an array, k the element whose span
+/// (in the parsed `text`) holds the byte `offset`; `path` unchanged where the text does not
+/// parse or a key is not found.
+fn indexed_by_span(text: &str, path: &[String], offset: usize) -> Vec<String> {
+    use toml::de::{DeTable, DeValue};
+    let Ok(document) = DeTable::parse(text) else {
+        return path.to_vec();
+    };
+    let mut table = Some(document.get_ref());
+    let mut indexed = Vec::with_capacity(path.len());
+    for key in path {
+        let value = table.and_then(|t| {
+            t.iter()
+                .find(|(k, _)| k.get_ref().as_ref() == key.as_str())
+                .map(|(_, v)| v)
+        });
+        table = None;
+        let Some(value) = value else {
+            indexed.push(key.clone());
+            continue;
+        };
+        match value.get_ref() {
+            DeValue::Array(elements) => {
+                let found = elements
+                    .iter()
+                    .enumerate()
+                    .find(|(_, e)| e.span().contains(&offset));
+                if let Some((k, element)) = found {
+                    indexed.push(format!("{key}[{k}]"));
+                    if let DeValue::Table(t) = element.get_ref() {
+                        table = Some(t);
+                    }
+                } else {
+                    indexed.push(key.clone());
+                }
+            }
+            DeValue::Table(t) => {
+                indexed.push(key.clone());
+                table = Some(t);
+            }
+            _ => indexed.push(key.clone()),
+        }
+    }
+    indexed
 }
 
 /// 1-based line of a byte offset.
@@ -568,6 +617,16 @@ mod tests {
         assert_eq!(
             (e.line, e.field.as_deref()),
             (Some(4), Some("event[1].t_s"))
+        );
+        // An inline array of tables names its element by the value's place.
+        let text = "name = \"s\"\nevent = [{ t_s = 1.0 },\n  { t_s = 2.0 }, { t_s = \"x\" }]\n";
+        let e = super::Source::new("s.toml", text)
+            .parse::<Doc>()
+            .unwrap_err();
+        assert_eq!(
+            (e.line, e.field.as_deref()),
+            (Some(3), Some("event[2].t_s")),
+            "{e}"
         );
     }
 

@@ -200,3 +200,65 @@ fn sigterm_parks_a_live_process() {
     assert!(above > 0.05, "moved {above} m");
     check_stream(&rig, &legs, 0.01, decoder.lsb_m(), 10);
 }
+
+/// `rig-test --dry-run` stamps every frame it prints with the clock of the state changes it
+/// logs: one line per frame sent (the summary's count), the n-th at n intervals, and each
+/// state first printed at, or one frame after, the time its change is logged.
+#[test]
+fn dry_run_frames_and_state_changes_share_one_clock() {
+    let (socket, port) = listener();
+    // Nobody needs to read the datagrams; the socket only keeps the port taken.
+    let _ = &socket;
+    let out = Command::new(env!("CARGO_BIN_EXE_washout"))
+        .args(["rig-test", "--rig", "decimal16", "--port", &port])
+        .args(["--dry-run", "--segment-s", "0.2"])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(out.status.success(), "{stderr}");
+    let frames: Vec<(f64, &str)> = stdout
+        .lines()
+        .map(|l| {
+            let mut words = l.split_whitespace();
+            let t: f64 = words.next().unwrap().parse().unwrap();
+            (t, words.next().unwrap())
+        })
+        .collect();
+    let count: usize = stderr
+        .lines()
+        .find_map(|l| l.strip_prefix("washout rig: rig-test: "))
+        .and_then(|l| l.split_whitespace().next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(frames.len(), count, "{stderr}");
+    let dt = 0.01; // decimal16's 100 Hz
+    for (n, (t, _)) in frames.iter().enumerate() {
+        assert!((t - (n + 1) as f64 * dt).abs() < 1e-6, "line {n}: {t}");
+    }
+    let mut changes = 0;
+    for line in stderr.lines() {
+        let Some(rest) = line.strip_prefix("washout rig: t = ") else {
+            continue;
+        };
+        let t: f64 = rest.split_whitespace().next().unwrap().parse().unwrap();
+        let to = rest
+            .split(" → ")
+            .nth(1)
+            .unwrap()
+            .split_whitespace()
+            .next()
+            .unwrap();
+        let Some(&(first, _)) = frames.iter().find(|(_, state)| *state == to) else {
+            continue; // a state no frame was sent in (disconnected → connected)
+        };
+        assert!(
+            first >= t - 1e-6 && first <= t + dt + 1e-6,
+            "{to}: logged at {t} s, first printed at {first} s"
+        );
+        changes += 1;
+    }
+    assert!(changes >= 3, "{stderr}");
+}

@@ -90,13 +90,14 @@ pub(super) fn hold_at_park(
     }
 }
 
-/// `--dry-run`'s line for a frame sent at `t_s`: the state, then the frame decoded back.
-fn print_frame(decoder: &FrameDecoder, output: &RigOutput, t_s: f64, frame: &[u8]) {
+/// `--dry-run`'s line for the frame just sent: the output's time (the frame intervals so
+/// far, the clock of the state changes on stderr), the state, then the frame decoded back.
+fn print_frame(decoder: &FrameDecoder, output: &RigOutput, frame: &[u8]) {
     let line = match decoder.decode(frame) {
         Ok(d) => decoder.describe(&d),
         Err(e) => format!("undecodable frame: {e}"),
     };
-    println!("{t_s:.3} {} {line}", output.state());
+    println!("{:.3} {} {line}", output.safety().t_s(), output.state());
 }
 
 /// Seconds the park position is held on the wire after parking.
@@ -224,7 +225,7 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
         let frame = output.frame(target.as_ref()).to_vec();
         print_changes(&output, &mut printed);
         if args.dry_run {
-            print_frame(&decoder, &output, n as f64 * dt, &frame);
+            print_frame(&decoder, &output, &frame);
         }
         if ending && output.finished() {
             break;
@@ -234,9 +235,9 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
         }
     }
     // The hold's frames follow the sweep's on the same slots.
-    hold_at_park(&mut output, HOLD_AT_PARK_S, &mut pacer, |o, slot, frame| {
+    hold_at_park(&mut output, HOLD_AT_PARK_S, &mut pacer, |o, _, frame| {
         if args.dry_run {
-            print_frame(&decoder, o, slot as f64 * dt, frame);
+            print_frame(&decoder, o, frame);
         }
     });
     if pacer.skipped > 0 {

@@ -550,14 +550,11 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
         P::new(key, label, unit, (0.0, 1e6), value).log_slider(1e-4, 1e4)
     };
     vec![
-        P::new("scale", "scale (force)", "", (0.0, 2.0), |p| &mut p.scale)
-            .slider(0.0, 1.5)
-            .tune(0.3, 1.5),
+        P::new("scale", "scale (force)", "", (0.0, 2.0), |p| &mut p.scale).slider(0.0, 1.5),
         P::new("rotational_scale", "scale (rate)", "", (0.0, 2.0), |p| {
             &mut p.rotational_scale
         })
-        .slider(0.0, 1.5)
-        .tune(0.3, 1.5),
+        .slider(0.0, 1.5),
         P::new(
             "specific_force_limit_mps2",
             "force limit",

@@ -189,19 +189,27 @@ fn indexed_by_span(text: &str, path: &[String], offset: usize) -> Vec<String> {
             continue;
         };
         match value.get_ref() {
-            DeValue::Array(elements) => {
-                let found = elements
-                    .iter()
-                    .enumerate()
-                    .find(|(_, e)| e.span().contains(&offset));
-                if let Some((k, element)) = found {
-                    indexed.push(format!("{key}[{k}]"));
-                    if let DeValue::Table(t) = element.get_ref() {
-                        table = Some(t);
-                    }
-                } else {
-                    indexed.push(key.clone());
+            DeValue::Array(_) => {
+                // Down through nested arrays to the innermost element holding the place. An
+                // element spanning just what its array spans (the first table of `[[key]]`,
+                // whose span is the header's) does not tell which element is meant.
+                let mut name = key.clone();
+                let mut current = value;
+                while let DeValue::Array(elements) = current.get_ref() {
+                    let found = elements
+                        .iter()
+                        .enumerate()
+                        .find(|(_, e)| e.span().contains(&offset) && e.span() != current.span());
+                    let Some((k, element)) = found else {
+                        break;
+                    };
+                    name = format!("{name}[{k}]");
+                    current = element;
                 }
+                if let DeValue::Table(t) = current.get_ref() {
+                    table = Some(t);
+                }
+                indexed.push(name);
             }
             DeValue::Table(t) => {
                 indexed.push(key.clone());
@@ -628,6 +636,28 @@ mod tests {
             (Some(3), Some("event[2].t_s")),
             "{e}"
         );
+        // Nested inline arrays name each level.
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct Nested {
+            m: Vec<Vec<Event>>,
+        }
+        let text = "m = [[{ t_s = 1.0 }], [{ t_s = 2.0 }, { t_s = \"x\" }]]\n";
+        let e = super::Source::new("s.toml", text)
+            .parse::<Nested>()
+            .unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("m[1][1].t_s"), "{e}");
+        // An error about a whole `[[name]]` array names no element of it.
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct Named {
+            event: String,
+        }
+        let text = "[[event]]\nt_s = 1.0\n[[event]]\nt_s = 2.0\n";
+        let e = super::Source::new("s.toml", text)
+            .parse::<Named>()
+            .unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("event"), "{e}");
     }
 
     use super::*;

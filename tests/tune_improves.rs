@@ -95,6 +95,28 @@ fn optimal_is_tuned_by_its_weights() {
     run_preset(&preset, "roll-turn", &dir.join("run"));
 }
 
+/// `mpc` is tuned by its cost weights (its scales stay as given): a short search from the
+/// defaults (one start, 8 iterations, about 20 evaluations) improves every tuning flight and
+/// the held-out one without limiting, and the preset comes home after the return probe.
+#[test]
+fn mpc_is_tuned_by_its_weights() {
+    let dir = std::env::temp_dir().join(format!("washout-tune-mpc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let preset = dir.join("mpc-tuned.toml");
+    let report = tune_with(
+        &preset,
+        &["--cueing", "mpc", "--starts", "1", "--iterations", "8"],
+    );
+    eprintln!("{report}");
+    assert_better_everywhere(&report, 4);
+    let text = std::fs::read_to_string(&preset).unwrap();
+    assert!(text.contains("algorithm = \"mpc\""), "{text}");
+    for scale in ["scale = 1.0", "rotational_scale = 1.0"] {
+        assert!(text.lines().any(|l| l == scale), "{scale}: {text}");
+    }
+    assert!(!text.contains("q_rate = 3282.806350011744"), "{text}");
+}
+
 /// `washout run SCENARIO --cueing PRESET --out OUT` succeeds.
 fn run_preset(preset: &std::path::Path, scenario: &str, out: &std::path::Path) {
     let o = Command::new(env!("CARGO_BIN_EXE_washout"))

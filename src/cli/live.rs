@@ -340,7 +340,9 @@ pub fn live(args: LiveArgs) -> Result<ExitCode> {
                 parked_frames += 1;
                 super::rig_test::print_changes(o, &mut rig_printed);
             }
-            super::rig_test::hold_at_park(o, super::rig_test::HOLD_AT_PARK_S, pacer, |_, _, _| {});
+            super::rig_test::hold_at_park(o, super::rig_test::HOLD_AT_PARK_S, pacer, |o, _| {
+                super::rig_test::print_changes(o, &mut rig_printed);
+            });
             Some(super::rig_test::finish(o, "live"))
         }
         _ => None,

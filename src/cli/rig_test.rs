@@ -73,20 +73,20 @@ pub(super) fn load_profile(rig_arg: &str, port: Option<&str>) -> Result<Profile>
 /// Once parked, keep sending the park position for `hold_s` worth of frames (a lost
 /// datagram or a controller that missed the last frames still ends at park), on the slots
 /// of `pacer` (the caller's, so the hold's first frame comes one slot after the last one
-/// sent); `sent` gets each frame and its slot.
+/// sent); `sent` gets the output and each frame after it is made.
 pub(super) fn hold_at_park(
     output: &mut RigOutput,
     hold_s: f64,
     pacer: &mut FramePacer,
-    mut sent: impl FnMut(&RigOutput, u64, &[u8]),
+    mut sent: impl FnMut(&RigOutput, &[u8]),
 ) {
     if !output.finished() {
         return;
     }
     for _ in 0..(hold_s / output.dt_s()).ceil() as u64 {
-        let slot = pacer.wait();
+        pacer.wait();
         let frame = output.frame(None).to_vec();
-        sent(output, slot, &frame);
+        sent(output, &frame);
     }
 }
 
@@ -235,7 +235,9 @@ pub fn rig_test(args: RigTestArgs) -> Result<ExitCode> {
         }
     }
     // The hold's frames follow the sweep's on the same slots.
-    hold_at_park(&mut output, HOLD_AT_PARK_S, &mut pacer, |o, _, frame| {
+    hold_at_park(&mut output, HOLD_AT_PARK_S, &mut pacer, |o, frame| {
+        // A change during the hold (a send error, a MOOG base's status) is logged too.
+        print_changes(o, &mut printed);
         if args.dry_run {
             print_frame(&decoder, o, frame);
         }

@@ -392,7 +392,8 @@ fn arrays_of_the_wrong_length_name_file_line_and_field() {
         &["run", "throttle-step", "--platform", &f, "--out", &out],
         &[
             "joints.toml:13",
-            "field `joints.base_joints_m`",
+            // The third row is the one with four numbers.
+            "field `joints.base_joints_m[2]`",
             "exactly 3",
         ],
     );
@@ -414,7 +415,8 @@ fn arrays_of_the_wrong_length_name_file_line_and_field() {
         &["run", "throttle-step", "--aircraft", &f, "--out", &out],
         &[
             &format!("cl.toml:{}", line_of(&text, "[0.14, 1.02, 0.5]")),
-            "field `aero.lift_alpha_table`",
+            // [0.14, 1.02] is the table's ninth row.
+            "field `aero.lift_alpha_table[8]`",
         ],
     );
     let text = ac.replace(

@@ -188,35 +188,26 @@ fn indexed_by_span(text: &str, path: &[String], offset: usize) -> Vec<String> {
             indexed.push(key.clone());
             continue;
         };
-        match value.get_ref() {
-            DeValue::Array(_) => {
-                // Down through nested arrays to the innermost element holding the place. An
-                // element spanning just what its array spans (the first table of `[[key]]`,
-                // whose span is the header's) does not tell which element is meant.
-                let mut name = key.clone();
-                let mut current = value;
-                while let DeValue::Array(elements) = current.get_ref() {
-                    let found = elements
-                        .iter()
-                        .enumerate()
-                        .find(|(_, e)| e.span().contains(&offset) && e.span() != current.span());
-                    let Some((k, element)) = found else {
-                        break;
-                    };
-                    name = format!("{name}[{k}]");
-                    current = element;
-                }
-                if let DeValue::Table(t) = current.get_ref() {
-                    table = Some(t);
-                }
-                indexed.push(name);
-            }
-            DeValue::Table(t) => {
-                indexed.push(key.clone());
-                table = Some(t);
-            }
-            _ => indexed.push(key.clone()),
+        // Down through nested arrays to the innermost element holding the place. An element
+        // spanning just what its array spans (the first table of `[[key]]`, whose span is
+        // the header's) does not tell which element is meant.
+        let mut name = key.clone();
+        let mut current = value;
+        while let DeValue::Array(elements) = current.get_ref() {
+            let found = elements
+                .iter()
+                .enumerate()
+                .find(|(_, e)| e.span().contains(&offset) && e.span() != current.span());
+            let Some((k, element)) = found else {
+                break;
+            };
+            name = format!("{name}[{k}]");
+            current = element;
         }
+        if let DeValue::Table(t) = current.get_ref() {
+            table = Some(t);
+        }
+        indexed.push(name);
     }
     indexed
 }
@@ -576,6 +567,13 @@ impl Checker<'_> {
 
 #[cfg(test)]
 mod tests {
+    /// The error of parsing `text` as `T` (it must fail).
+    fn parse_error<T: serde::de::DeserializeOwned + std::fmt::Debug>(
+        text: &str,
+    ) -> super::InputError {
+        super::Source::new("s.toml", text).parse::<T>().unwrap_err()
+    }
+
     #[test]
     fn parser_errors_in_an_array_of_tables_name_the_element() {
         #[derive(Debug, serde::Deserialize)]
@@ -593,15 +591,11 @@ mod tests {
         }
         let text =
             "name = \"s\"\n[[event]]\nt_s = 1.0\n[[event]]\nt_s = 2.0\n\n[[event]]\nt_s = \"x\"\n";
-        let e = super::Source::new("s.toml", text)
-            .parse::<Doc>()
-            .unwrap_err();
+        let e = parse_error::<Doc>(text);
         assert_eq!(e.line, Some(8));
         assert_eq!(e.field.as_deref(), Some("event[2].t_s"), "{e}");
         let text = "name = \"s\"\n[[event]]\nbogus = 1\n";
-        let e = super::Source::new("s.toml", text)
-            .parse::<Doc>()
-            .unwrap_err();
+        let e = parse_error::<Doc>(text);
         assert_eq!(e.field.as_deref(), Some("event[0].bogus"), "{e}");
         assert_eq!(
             super::array_table_index("[[a]]\nx=1\n[b]\ny=2\n", "a", 4),
@@ -619,18 +613,14 @@ mod tests {
         assert_eq!(super::array_table_index(rows, "a", 7), Some(1));
         // A missing field: the parser points at its element's header.
         let text = "name = \"s\"\n[[event]]\nt_s = 1.0\n[[event]]\n";
-        let e = super::Source::new("s.toml", text)
-            .parse::<Doc>()
-            .unwrap_err();
+        let e = parse_error::<Doc>(text);
         assert_eq!(
             (e.line, e.field.as_deref()),
             (Some(4), Some("event[1].t_s"))
         );
         // An inline array of tables names its element by the value's place.
         let text = "name = \"s\"\nevent = [{ t_s = 1.0 },\n  { t_s = 2.0 }, { t_s = \"x\" }]\n";
-        let e = super::Source::new("s.toml", text)
-            .parse::<Doc>()
-            .unwrap_err();
+        let e = parse_error::<Doc>(text);
         assert_eq!(
             (e.line, e.field.as_deref()),
             (Some(3), Some("event[2].t_s")),
@@ -643,9 +633,7 @@ mod tests {
             m: Vec<Vec<Event>>,
         }
         let text = "m = [[{ t_s = 1.0 }], [{ t_s = 2.0 }, { t_s = \"x\" }]]\n";
-        let e = super::Source::new("s.toml", text)
-            .parse::<Nested>()
-            .unwrap_err();
+        let e = parse_error::<Nested>(text);
         assert_eq!(e.field.as_deref(), Some("m[1][1].t_s"), "{e}");
         // An error about a whole `[[name]]` array names no element of it.
         #[derive(Debug, serde::Deserialize)]
@@ -654,9 +642,7 @@ mod tests {
             event: String,
         }
         let text = "[[event]]\nt_s = 1.0\n[[event]]\nt_s = 2.0\n";
-        let e = super::Source::new("s.toml", text)
-            .parse::<Named>()
-            .unwrap_err();
+        let e = parse_error::<Named>(text);
         assert_eq!(e.field.as_deref(), Some("event"), "{e}");
     }
 

@@ -1,15 +1,15 @@
-//! Issue 11: the workspace limiter injects no false cues. The keyboard manoeuvre a new user
-//! flies first (`scenarios/keyboard-dive-turn.toml`: Down + Right held 2.5 s at 50 m/s) is
-//! flown through every algorithm; the felt specific force at the log step (100 Hz, as the CSV
-//! has it) is compared with the aircraft's, with the unlimited command's, and with what the
-//! limiter's old law (bisection toward neutral, then toward the last pose for the leg speed)
-//! made of the same commands.
+//! Issue 11: the workspace planner and limiter inject no false cues. The keyboard manoeuvre a
+//! new user flies first (`scenarios/keyboard-dive-turn.toml`: Down + Right held 2.5 s at
+//! 50 m/s) is flown through every algorithm; the felt specific force at the log step (100 Hz,
+//! as the CSV has it) is compared with the aircraft's, with the unlimited command's, and with
+//! what the limiter's old law (bisection toward neutral, then toward the last pose for the leg
+//! speed) made of the same commands.
 
 use washout::aircraft::AircraftModel;
 use washout::cueing::parse_list;
 use washout::frames::Pose;
 use washout::pipeline::{AircraftSource, Rates, Row, fly};
-use washout::platform::{FeltMotionTracker, Rig, WorkspaceLimiter, limits};
+use washout::platform::{FeltMotionTracker, Rig, WorkspaceLimiter, WorkspacePlanner, limits};
 use washout::scenario::Scenario;
 
 const SCENARIO: &str = "scenarios/keyboard-dive-turn.toml";
@@ -88,18 +88,34 @@ fn felt(rig: &Rig, poses: &[Pose], dt: f64) -> Vec<[f64; 3]> {
     out
 }
 
-/// The pipeline's limiter, replayed standalone on the commands of `rows` (flown through
-/// `name`), for its counters: every pose must be the pipeline's.
+/// The pipeline's planner and limiter, replayed standalone on the commands of `rows` (flown
+/// through `name`), for the limiter's counters: every pose must be the pipeline's. The MPC
+/// plans within the workspace itself, and its lane has no planner.
 fn replayed_limiter(rig: &Rig, rows: &[Row], name: &str) -> WorkspaceLimiter {
-    let mut limiter = WorkspaceLimiter::new(rig, &Pose::NEUTRAL, 1.0 / SIM_HZ);
+    let dt = 1.0 / SIM_HZ;
+    let mut planner = WorkspacePlanner::new(rig, dt);
+    let mut limiter = WorkspaceLimiter::new(rig, &Pose::NEUTRAL, dt).behind_planner();
+    let planned = !name.contains("mpc");
+    planner.reset(&rows[0].command);
     assert_eq!(limiter.reset(rig, &rows[0].command).pose, rows[0].pose);
     for r in &rows[1..] {
-        assert_eq!(
-            limiter.apply(rig, &r.command).pose,
-            r.pose,
-            "{name} at {} s",
-            r.t_s
-        );
+        let q = if planned {
+            planner.apply(&r.command)
+        } else {
+            r.command
+        };
+        assert_eq!(limiter.apply(rig, &q).pose, r.pose, "{name} at {} s", r.t_s);
+    }
+    limiter
+}
+
+/// The limiter alone (no planner in front, its band widening), replayed on the commands of
+/// `rows`: what it does with commands nothing has braked.
+fn limiter_alone(rig: &Rig, rows: &[Row]) -> WorkspaceLimiter {
+    let mut limiter = WorkspaceLimiter::new(rig, &Pose::NEUTRAL, 1.0 / SIM_HZ);
+    limiter.reset(rig, &rows[0].command);
+    for r in &rows[1..] {
+        assert!(limits::check(rig, &limiter.apply(rig, &r.command).pose).is_ok());
     }
     limiter
 }
@@ -216,15 +232,16 @@ fn keyboard_manoeuvre_limited_without_the_old_spikes() {
     );
 }
 
-/// What the limiter's soft saturation and braking achieve today on the keyboard manoeuvre,
-/// for every algorithm and every published tuned preset: the last resort (scaling toward the
-/// last pose) never acts, and the largest felt-force step over one log step stays below
-/// 3 m/s² on every axis (measured at most 2.53 / 1.75 / 2.58 in x / y / z; with the band
-/// at 0.7, `deadzone` had 3.51 in x). The limiter of the previous release (knee target on the
-/// boundary, sharper corners, catch-up on the gap to the new target) failed both: 9.2 / 6.7
-/// m/s² in x / y for `classical`, 5.4 / 6.6 in x / z for `deadzone`, 5.7 in z for
-/// `classical-3rd`, and 663, 873 and 1656 last-resort steps for `classical-3rd`, `deadzone`
-/// and `tuned-classical`.
+/// What the workspace planner and the limiter achieve on the keyboard manoeuvre, for every
+/// algorithm and every published tuned preset: the last resort (scaling toward the last pose)
+/// never acts, and the largest felt-force step over one log step stays below 2 m/s² on every
+/// axis (measured with the planner: at most 0.62 for the defaults, `deadzone` in x, and 1.68
+/// for `tuned-classical`, whose unlimited command steps as much; the limiter alone had at
+/// most 2.53 / 1.75 / 2.58 in x / y / z). The limiter of the release before that (knee
+/// target on the boundary, sharper corners, catch-up on the gap to the new target) failed
+/// both: 9.2 / 6.7 m/s² in x / y for `classical`, 5.4 / 6.6 in x / z for `deadzone`, 5.7 in z
+/// for `classical-3rd`, and 663, 873 and 1656 last-resort steps for `classical-3rd`,
+/// `deadzone` and `tuned-classical`.
 #[test]
 fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
     let rig = Rig::load("default").unwrap();
@@ -249,7 +266,7 @@ fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
         if limiter.hard_steps > 0 {
             failures.push(format!("{name}: {} last-resort steps", limiter.hard_steps));
         }
-        for (axis, bound) in [3.0, 3.0, 3.0].into_iter().enumerate() {
+        for (axis, bound) in [2.0, 2.0, 2.0].into_iter().enumerate() {
             if step[axis] > bound {
                 failures.push(format!("{name} axis {axis}: {:.3} m/s²", step[axis]));
             }
@@ -261,14 +278,12 @@ fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
 /// The issue's Done-when: no felt-force step over one log step larger than the aircraft's own
 /// largest, for any algorithm, read as the magnitude of the change of the felt-force vector
 /// (per axis it cannot hold for any algorithm: the unlimited commands already exceed the
-/// aircraft's f_y step of 0.07 m/s², by tilt coordination and the head's lever arm). Not met:
-/// on `keyboard-dive-turn` `optimal` (0.78 m/s²) and `mpc` (0.22) stay below the aircraft's
-/// 1.14, `classical` (3.07, a corner of the workspace), `classical-3rd` (1.57) and `deadzone`
-/// (2.09) do not; on `keyboard-push-left`, against the aircraft's 1.06, `classical-3rd`
-/// reaches 34 m/s² (45 last-resort steps) and `deadzone` 17 (see the README's limiter
-/// section). Run with `--ignored`.
+/// aircraft's f_y step of 0.07 m/s², by tilt coordination and the head's lever arm). Measured
+/// with the workspace planner (aircraft 1.14 and 1.06 m/s²): `keyboard-dive-turn` 0.36 / 0.32
+/// / 0.72 / 0.47 / 0.22 for `classical` / `classical-3rd` / `deadzone` / `optimal` / `mpc`,
+/// `keyboard-push-left` 0.70 / 0.85 / 0.71 / 0.60 / 0.20. The limiter alone had 3.07 / 1.57 /
+/// 2.09 / 0.78 and 4.06 / 34.06 / 16.70 / 0.60 (see the README's limiter section).
 #[test]
-#[ignore = "Done-when of issue 11 not met yet: see the doc comment"]
 fn no_felt_force_step_larger_than_the_aircrafts() {
     let mut failures = Vec::new();
     for scenario in [SCENARIO, PUSH_LEFT] {
@@ -289,15 +304,94 @@ fn no_felt_force_step_larger_than_the_aircrafts() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-/// Where the DOFs' own catch-up paths leave the workspace, the limiter tries the joint
-/// catch-up (the lag closed along one straight line) before its last resort. On
+/// Keyboard flights nothing was tuned on (written here, not in `scenarios/`): the planner and
+/// limiter add no felt step of their own. On each, for each algorithm, the pose's largest
+/// change of the felt-force vector over one log step stays within 10 % of the larger of the
+/// aircraft's and the unlimited command's own (where the command steps more than the
+/// aircraft, that is the algorithm's cue, which no limiter should change). Measured at most
+/// 5.4 % above (`deadzone`, aileron with opposite rudder: 0.587 against its command's 0.557
+/// m/s²); the limiter alone gave `classical` 3.68 there against 0.35.
+#[test]
+fn unseen_keyboard_flights_get_no_felt_steps_from_the_limits() {
+    let dir = std::env::temp_dir().join(format!("washout-unseen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    /// Name, airspeed (m/s), hold (s), and the keys as (control, delta): pressed at 2 s, 0.5 s
+    /// ramps.
+    type Flight<'a> = (&'a str, f64, f64, &'a [(&'a str, f64)]);
+    let flights: [Flight; 4] = [
+        ("pull-3s-40", 40.0, 3.0, &[("elevator", -1.0)]),
+        (
+            "aileron-opposite-rudder-55",
+            55.0,
+            1.5,
+            &[("aileron", -1.0), ("rudder", 1.0)],
+        ),
+        (
+            "down-left-50",
+            50.0,
+            3.5,
+            &[("elevator", -1.0), ("aileron", -1.0)],
+        ),
+        (
+            "push-right-45",
+            45.0,
+            2.0,
+            &[("elevator", 1.0), ("aileron", 1.0)],
+        ),
+    ];
+    let rig = Rig::load("default").unwrap();
+    let mut failures = Vec::new();
+    for (name, speed, hold, keys) in flights {
+        let mut text = format!(
+            "name = \"{name}\"\nduration_s = 15.0\n[trim]\nairspeed_mps = {speed}\naltitude_m = 1000.0\n"
+        );
+        for (control, delta) in keys {
+            for (t, d) in [(2.0, *delta), (2.0 + hold, 0.0)] {
+                text += &format!(
+                    "[[event]]\nt_s = {t}\ncontrol = \"{control}\"\ndelta = {d}\nramp_s = 0.5\n"
+                );
+            }
+        }
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        for algorithm in ALGORITHMS {
+            let rows = fly_scenario(path.to_str().unwrap(), algorithm);
+            let commands: Vec<Pose> = rows.iter().map(|r| r.command).collect();
+            let aircraft: Vec<[f64; 3]> = rows
+                .iter()
+                .map(|r| r.motion.specific_force_mps2.into())
+                .collect();
+            let pose: Vec<[f64; 3]> = rows
+                .iter()
+                .map(|r| r.felt.specific_force_mps2.into())
+                .collect();
+            let own = largest_log_step_norm(&aircraft).max(largest_log_step_norm(&felt(
+                &rig,
+                &commands,
+                1.0 / SIM_HZ,
+            )));
+            let step = largest_log_step_norm(&pose);
+            eprintln!("{name:28} {algorithm:14} largest |Δf| {step:.3} m/s², own {own:.3}");
+            if step > 1.1 * own {
+                failures.push(format!(
+                    "{name} {algorithm}: {step:.3} m/s² > 1.1 × {own:.3}"
+                ));
+            }
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Where the DOFs' own catch-up paths leave the workspace, the limiter (alone, without the
+/// planner in front) tries the joint catch-up (the lag closed along one straight line) before its last resort. On
 /// `keyboard-push-left`, `classical-3rd` (the worst case found) the last resort acted on 146
 /// steps with the per-DOF paths alone; with the joint path as the fallback on 45.
 #[test]
 fn the_joint_catch_up_spares_last_resort_steps() {
     let rig = Rig::load("default").unwrap();
     let rows = fly_scenario(PUSH_LEFT, "classical-3rd");
-    let limiter = replayed_limiter(&rig, &rows, "classical-3rd");
+    let limiter = limiter_alone(&rig, &rows);
     eprintln!(
         "last-resort steps {}, joint catch-up steps {}",
         limiter.hard_steps, limiter.joint_steps

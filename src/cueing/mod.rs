@@ -86,6 +86,11 @@ pub trait CueingAlgorithm: Send {
     fn preview_horizon_s(&self) -> Option<f64> {
         None
     }
+    /// Whether the algorithm plans within the rig's workspace itself (the MPC), so that the
+    /// lane's workspace planner ([`crate::platform::WorkspacePlanner`]) stands aside.
+    fn plans_workspace(&self) -> bool {
+        false
+    }
 }
 
 /// Scale and limit the specific force's departure from 1 g, per axis. A platform cannot

@@ -309,6 +309,7 @@ impl<S: MotionSource> Flight<S> {
                         parameters: lane.parameters(),
                         diagnostics: lane.diagnostics(),
                         limited_steps: lane.limited_steps(),
+                        planner: lane.planner_counters(),
                         logged_rows: rows.len() as u64,
                         rows,
                     }
@@ -328,8 +329,10 @@ pub struct LaneLog {
     pub parameters: serde_json::Value,
     /// Its run-time counters (the MPC's solves and fallbacks), if it has any.
     pub diagnostics: Option<serde_json::Value>,
-    /// Steps at which the workspace limiter acted.
+    /// Steps at which the workspace planner or limiter acted.
     pub limited_steps: u64,
+    /// What the workspace planner did.
+    pub planner: crate::platform::planner::PlannerCounters,
     /// Rows logged at the log rate (in `rows`, or streamed to a sink).
     pub logged_rows: u64,
     /// The logged rows, where they were kept in memory (empty when streamed).

@@ -1,11 +1,14 @@
-//! One algorithm's chain: cueing → workspace limiter → inverse kinematics → felt motion.
+//! One algorithm's chain: cueing → workspace planner → workspace limiter → inverse kinematics →
+//! felt motion.
 
 use super::source::SourceSample;
 use super::{AircraftRecord, Row};
 use crate::cueing::{AlgorithmSpec, CueOutput, CueingAlgorithm, MotionSample, SwitchableCueing};
 use crate::error::{Error, InputError, Result};
 use crate::frames::Pose;
-use crate::platform::{FeltMotion, FeltMotionTracker, Limited, Rig, WorkspaceLimiter};
+use crate::platform::{
+    FeltMotion, FeltMotionTracker, Limited, Rig, WorkspaceLimiter, WorkspacePlanner,
+};
 
 /// One algorithm's chain, stepped at the flight's fixed rate.
 pub struct Lane {
@@ -13,7 +16,16 @@ pub struct Lane {
     /// The rig the algorithm is designed for (the MPC plans in its workspace).
     rig: Rig,
     cueing: SwitchableCueing,
+    /// Brakes the command ahead of the workspace's boundary (see [`WorkspacePlanner`]).
+    planner: WorkspacePlanner,
+    /// Whether the planner is in use: not for an algorithm that plans within the workspace
+    /// itself. After a switch to one, an engaged planner runs on until its offset is at rest.
+    planner_on: bool,
+    /// The planner was switched on mid-flight and starts at rest at the next command.
+    planner_reset_pending: bool,
     limiter: WorkspaceLimiter,
+    /// Steps at which the pose let through differed from the command.
+    limited_steps: u64,
     felt: FeltMotionTracker,
     dt_s: f64,
 }
@@ -22,11 +34,16 @@ impl Lane {
     /// Design the algorithm for step `dt_s`; a design failure is bad input naming the lane.
     pub fn new(spec: AlgorithmSpec, rig: &Rig, dt_s: f64) -> Result<Lane> {
         let algorithm = build(&spec, rig, dt_s)?;
+        let planner_on = !algorithm.plans_workspace();
         Ok(Lane {
             spec,
             rig: rig.clone(),
             cueing: SwitchableCueing::new(algorithm, dt_s),
-            limiter: WorkspaceLimiter::new(rig, &Pose::NEUTRAL, dt_s),
+            planner: WorkspacePlanner::new(rig, dt_s),
+            planner_on,
+            planner_reset_pending: false,
+            limiter: WorkspaceLimiter::new(rig, &Pose::NEUTRAL, dt_s).behind_planner(),
+            limited_steps: 0,
             felt: FeltMotionTracker::new(rig, &Pose::NEUTRAL, dt_s),
             dt_s,
         })
@@ -42,9 +59,14 @@ impl Lane {
         self.cueing.algorithm().parameters()
     }
 
-    /// Steps at which the workspace limiter acted.
+    /// Steps at which the workspace planner or limiter acted.
     pub fn limited_steps(&self) -> u64 {
-        self.limiter.limited_steps
+        self.limited_steps
+    }
+
+    /// The workspace planner's counters.
+    pub fn planner_counters(&self) -> crate::platform::planner::PlannerCounters {
+        self.planner.counters
     }
 
     /// The algorithm's run-time counters, for `run.json` (the MPC's solves and fallbacks).
@@ -72,6 +94,8 @@ impl Lane {
         aircraft: Option<AircraftRecord>,
     ) -> Row {
         let cue = self.cueing.reset(sample);
+        self.planner.reset(&cue.pose);
+        self.planner_reset_pending = false;
         let limited = self.limiter.reset(rig, &cue.pose);
         self.felt = FeltMotionTracker::new(rig, &limited.pose, self.dt_s);
         let felt = self.felt.at_rest();
@@ -102,7 +126,18 @@ impl Lane {
     #[inline]
     fn advance(&mut self, rig: &Rig, sample: &MotionSample) -> (CueOutput, Limited, FeltMotion) {
         let cue = self.cueing.step(sample);
-        let limited = self.limiter.apply(rig, &cue.pose);
+        if self.planner_reset_pending {
+            self.planner.reset(&cue.pose);
+            self.planner_reset_pending = false;
+        }
+        let planned = if self.planner_on || self.planner.engaged() {
+            self.planner.apply(&cue.pose)
+        } else {
+            cue.pose
+        };
+        let mut limited = self.limiter.apply(rig, &planned);
+        limited.limited = limited.pose != cue.pose;
+        self.limited_steps += u64::from(limited.limited);
         let felt = self.felt.step_with_trig(rig, &limited.pose, &limited.trig);
         (cue, limited, felt)
     }
@@ -110,6 +145,9 @@ impl Lane {
     /// Switch to another algorithm or parameter set mid-flight, without a jump.
     pub fn switch_to(&mut self, spec: AlgorithmSpec) -> Result<()> {
         let algorithm = build(&spec, &self.rig, self.dt_s)?;
+        let planner_on = !algorithm.plans_workspace();
+        self.planner_reset_pending = planner_on && !self.planner_on && !self.planner.engaged();
+        self.planner_on = planner_on;
         self.cueing.switch_to(algorithm);
         self.spec = spec;
         Ok(())

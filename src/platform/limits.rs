@@ -857,6 +857,9 @@ pub struct WorkspaceLimiter {
     /// Poses within this reach pass every joint-angle check.
     joints_reach: NeutralReach,
     dt_s: f64,
+    /// Whether the band widens with the gauge's growth (off behind the workspace planner,
+    /// which brakes ahead of time: see [`WorkspaceLimiter::behind_planner`]).
+    widening: bool,
     /// Steps on which the limiter acted (the pose let through differed from the command).
     pub limited_steps: u64,
     /// Steps on which the hard last resort (stage 3) had to act.
@@ -893,10 +896,20 @@ impl WorkspaceLimiter {
             slopes: ConstraintSlopes::for_rig(rig),
             joints_reach: NeutralReach::for_level(rig, 1.0),
             dt_s,
+            widening: true,
             limited_steps: 0,
             hard_steps: 0,
             joint_steps: 0,
         }
+    }
+
+    /// The limiter as the guard behind a [`super::WorkspacePlanner`]: its band stays at
+    /// [`BAND_MIN`] (the knee at [`KNEE`]) however fast the command moves, since the planner
+    /// has braked it already; a band that widened would brake the planned pose again, by a
+    /// static saturation of its own.
+    pub fn behind_planner(mut self) -> Self {
+        self.widening = false;
+        self
     }
 
     /// The stage-2 bounds in use.
@@ -970,7 +983,12 @@ impl WorkspaceLimiter {
         self.gauge_rate[0] += alpha * (growth - self.gauge_rate[0]);
         self.gauge_rate[1] += alpha * (self.gauge_rate[0] - self.gauge_rate[1]);
         self.last_gauge = rho;
-        let k = soft_scale(rho, band(self.gauge_rate[1].max(0.0)));
+        let width = if self.widening {
+            band(self.gauge_rate[1].max(0.0))
+        } else {
+            BAND_MIN
+        };
+        let k = soft_scale(rho, width);
         if k >= 1.0 {
             *command
         } else {

@@ -7,7 +7,9 @@ pub mod geometry;
 pub mod kinematics;
 pub mod limits;
 pub mod neutral_reach;
+pub mod planner;
 
 pub use felt::{FeltMotion, FeltMotionTracker};
 pub use geometry::Rig;
 pub use limits::{Limited, WorkspaceLimiter};
+pub use planner::WorkspacePlanner;

@@ -180,6 +180,7 @@ pub fn run_json(info: &RunInfo, result: &RunResult, files: &[String]) -> serde_j
             "rows": l.logged_rows,
             "parameters": l.parameters,
             "limited_steps": l.limited_steps,
+            "workspace_planner": l.planner,
             "diagnostics": l.diagnostics,
         })).collect::<Vec<_>>(),
         "platform": {

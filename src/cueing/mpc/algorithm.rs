@@ -582,6 +582,10 @@ impl CueingAlgorithm for Mpc {
         self.params.preview.then_some(self.params.horizon_s)
     }
 
+    fn plans_workspace(&self) -> bool {
+        true
+    }
+
     fn parameters(&self) -> serde_json::Value {
         let mut v = serde_json::to_value(self.params).unwrap_or(serde_json::Value::Null);
         if let serde_json::Value::Object(map) = &mut v {

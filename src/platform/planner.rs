@@ -39,8 +39,12 @@
 //! first interval's jerk drives the offset at the simulation step (exactly integrated), so
 //! the pose's acceleration is continuous: the felt force has no steps, only jerk.
 //!
-//! Every QP is feasible (the jerk is unbounded and the first position is reachable at every
-//! checked step), so a failed solve is a numerical failure or the active-set limit: the
+//! The position rows alone can always be met (the jerk is unbounded), but with the leg-speed
+//! rows a QP can be infeasible: at the first grid step the offset's position and velocity
+//! both follow from the one jerk (`ḋ = 3d/Δ` from rest), so engaging onto a prediction
+//! already about a centimetre outside needs a leg faster than the limit. Such solves fail
+//! and the offset stays at rest until the prediction is nearly inside again, the limiter
+//! behind holding the pose (found in review; not yet fixed). A failed solve: the
 //! previous plan continues, shifted by its age, and when it runs out the offset is brought to
 //! rest at zero by a critically damped law (the limiter behind keeps the pose inside). Both
 //! are counted ([`PlannerCounters`]). The planner never sees a non-finite command: it lets it

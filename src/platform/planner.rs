@@ -489,41 +489,40 @@ fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
 /// with `speed` each leg's linearised speed (upper, lower). The pose is `c − d`, so a row
 /// on the pose is the negated row on the offset.
 fn constraint_rows(cd: &Condensed, legs: &LegPolytope, speed: bool) -> DMatrix<f64> {
-    let n = NB;
     let per_step = if speed { 36 } else { 24 };
-    let mut a = DMatrix::zeros(per_step * CHECKED_STEPS.len(), 6 * n);
+    let mut a = DMatrix::zeros(per_step * CHECKED_STEPS.len(), 6 * NB);
     let mut row = 0;
+    let unit = |j: usize| std::array::from_fn::<f64, 6, _>(|i| if i == j { 1.0 } else { 0.0 });
     for &step in &CHECKED_STEPS {
         let k = step - 1;
         for jac in &legs.jacobian {
-            for (j, jij) in jac.iter().enumerate() {
-                for i in 0..n {
-                    a[(row, j * n + i)] = -jij * cd.g_pos[(k, i)];
-                    a[(row + 1, j * n + i)] = jij * cd.g_pos[(k, i)];
-                }
-            }
+            put_pair(&mut a, row, jac, &cd.g_pos, k);
             row += 2;
         }
         for j in 0..6 {
-            for i in 0..n {
-                a[(row, j * n + i)] = -cd.g_pos[(k, i)];
-                a[(row + 1, j * n + i)] = cd.g_pos[(k, i)];
-            }
+            put_pair(&mut a, row, &unit(j), &cd.g_pos, k);
             row += 2;
         }
         if speed {
             for jac in &legs.jacobian {
-                for (j, jij) in jac.iter().enumerate() {
-                    for i in 0..n {
-                        a[(row, j * n + i)] = -jij * cd.g_vel[(k, i)];
-                        a[(row + 1, j * n + i)] = jij * cd.g_vel[(k, i)];
-                    }
-                }
+                put_pair(&mut a, row, jac, &cd.g_vel, k);
                 row += 2;
             }
         }
     }
     a
+}
+
+/// Rows `row` (a limit above the pose's combination `Σⱼ wⱼ·qⱼ`) and `row + 1` (below) on the
+/// offset's grid step `k` of `g` (position or velocity): `∓Σⱼ wⱼ·g[k, ·]` on each DOF's block
+/// jerks, the pose being `c − d`.
+fn put_pair(a: &mut DMatrix<f64>, row: usize, weights: &[f64; 6], g: &DMatrix<f64>, k: usize) {
+    for (j, w) in weights.iter().enumerate() {
+        for b in 0..NB {
+            a[(row, j * NB + b)] = -w * g[(k, b)];
+            a[(row + 1, j * NB + b)] = w * g[(k, b)];
+        }
+    }
 }
 
 #[cfg(test)]

@@ -146,7 +146,8 @@ impl Lane {
     pub fn switch_to(&mut self, spec: AlgorithmSpec) -> Result<()> {
         let algorithm = build(&spec, &self.rig, self.dt_s)?;
         let planner_on = !algorithm.plans_workspace();
-        self.planner_reset_pending = planner_on && !self.planner_on && !self.planner.engaged();
+        self.planner_reset_pending = planner_on
+            && (self.planner_reset_pending || (!self.planner_on && !self.planner.engaged()));
         self.planner_on = planner_on;
         self.cueing.switch_to(algorithm);
         self.spec = spec;

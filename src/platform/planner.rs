@@ -39,12 +39,12 @@
 //! first interval's jerk drives the offset at the simulation step (exactly integrated), so
 //! the pose's acceleration is continuous: the felt force has no steps, only jerk.
 //!
-//! The position rows alone can always be met (the jerk is unbounded), but with the leg-speed
-//! rows a QP can be infeasible: at the first grid step the offset's position and velocity
-//! both follow from the one jerk (`ḋ = 3d/Δ` from rest), so engaging onto a prediction
-//! already about a centimetre outside needs a leg faster than the limit. Such solves fail
-//! and the offset stays at rest until the prediction is nearly inside again, the limiter
-//! behind holding the pose (found in review; not yet fixed). A failed solve: the
+//! Every QP is feasible: the jerk is unbounded, so the position rows alone can always be met,
+//! and the leg-speed rows share one slack `s ≥ 0` (`|J·(ċ − ḋ)| ≤ S + s`, cost
+//! [`SPEED_SLACK_WEIGHT`]`·s²`), since at the first grid step the offset's position and
+//! velocity both follow from the one jerk (`ḋ = 3d/Δ` from rest): engaging onto a prediction
+//! already a centimetre outside would otherwise need a leg faster than the limit, and the QP
+//! would have no solution. A failed solve is then a numerical failure or the active-set limit: the
 //! previous plan continues, shifted by its age, and when it runs out the offset is brought to
 //! rest at zero by a critically damped law (the limiter behind keeps the pose inside). Both
 //! are counted ([`PlannerCounters`]). The planner never sees a non-finite command: it lets it
@@ -84,6 +84,9 @@ pub const SPEED_SHARE: f64 = 0.75;
 /// An offset within this (m or rad; its velocity within this per 1 ms, its acceleration
 /// within this per 1 ms²) counts as at rest at zero.
 pub const REST_M: f64 = 1e-9;
+/// Weight of the leg-speed rows' slack ((m/s)⁻²): large, so that the slack is used only where
+/// the rows cannot all be met.
+pub const SPEED_SLACK_WEIGHT: f64 = 1e6;
 /// A command is planned for clamped to this many times each DOF's bound.
 pub const COMMAND_REACH: f64 = 1000.0;
 /// Active-set changes allowed per solve.
@@ -95,7 +98,8 @@ const ROTATION_LEVER_M: f64 = 1.0;
 /// What the planner did over a flight.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct PlannerCounters {
-    /// Simulation steps with a non-zero offset (the pose differed from the command).
+    /// Simulation steps while engaged (the offset planned; it is non-zero where a constraint
+    /// acted).
     pub engaged_steps: u64,
     /// QPs solved.
     pub solves: u64,
@@ -203,7 +207,9 @@ impl WorkspacePlanner {
             2.0 / BANDWIDTH_RADPS.powi(4),
             1.0 / BANDWIDTH_RADPS.powi(6),
         );
-        let mut p = DMatrix::zeros(6 * n, 6 * n);
+        // The variables: per DOF its block jerks, then the leg-speed rows' slack.
+        let mut p = DMatrix::zeros(6 * n + 1, 6 * n + 1);
+        p[(6 * n, 6 * n)] = 2.0 * SPEED_SLACK_WEIGHT;
         let mut linear_weights = [[0.0; 2]; 6];
         for (j, weights) in linear_weights.iter_mut().enumerate() {
             let w = rotation_weight(j);
@@ -246,7 +252,7 @@ impl WorkspacePlanner {
             estimates: 0,
             counters: PlannerCounters::default(),
             b: DVector::zeros(rows),
-            q: DVector::zeros(6 * NB),
+            q: DVector::zeros(6 * NB + 1),
         }
     }
 
@@ -484,13 +490,15 @@ fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
     (0..6).map(|j| a[j] * b[j]).sum()
 }
 
-/// The constraint rows `A U ≤ b` (the variables: per DOF its block jerks), per checked
-/// step: each leg's linearised length (upper, lower), each DOF's bound (upper, lower), and
-/// with `speed` each leg's linearised speed (upper, lower). The pose is `c − d`, so a row
-/// on the pose is the negated row on the offset.
+/// The constraint rows `A U ≤ b` (the variables: per DOF its block jerks, then the slack),
+/// per checked step: each leg's linearised length (upper, lower), each DOF's bound (upper,
+/// lower), and with `speed` each leg's linearised speed (upper, lower, less the slack); last
+/// the slack's own row `−s ≤ 0`. The pose is `c − d`, so a row on the pose is the negated row
+/// on the offset.
 fn constraint_rows(cd: &Condensed, legs: &LegPolytope, speed: bool) -> DMatrix<f64> {
     let per_step = if speed { 36 } else { 24 };
-    let mut a = DMatrix::zeros(per_step * CHECKED_STEPS.len(), 6 * NB);
+    let slack = 6 * NB;
+    let mut a = DMatrix::zeros(per_step * CHECKED_STEPS.len() + 1, 6 * NB + 1);
     let mut row = 0;
     let unit = |j: usize| std::array::from_fn::<f64, 6, _>(|i| if i == j { 1.0 } else { 0.0 });
     for &step in &CHECKED_STEPS {
@@ -506,10 +514,14 @@ fn constraint_rows(cd: &Condensed, legs: &LegPolytope, speed: bool) -> DMatrix<f
         if speed {
             for jac in &legs.jacobian {
                 put_pair(&mut a, row, jac, &cd.g_vel, k);
+                a[(row, slack)] = -1.0;
+                a[(row + 1, slack)] = -1.0;
                 row += 2;
             }
         }
     }
+    // The slack is not negative (its right-hand side stays 0).
+    a[(row, slack)] = -1.0;
     a
 }
 
@@ -575,6 +587,35 @@ mod tests {
         }
         assert_eq!(last, Pose::NEUTRAL);
         assert!(!p.engaged(), "{:?}", p.counters);
+    }
+
+    /// Engaging onto a command already far outside (a reset at neutral, then the command 5 cm
+    /// beyond the polytope in heave, held): every solve succeeds (the leg-speed rows' slack
+    /// keeps the QP feasible) and the pose comes inside the polytope.
+    #[test]
+    fn engaging_onto_a_command_outside_solves() {
+        let rig = Rig::load("default").unwrap();
+        let dt = 1e-3;
+        let mut p = WorkspacePlanner::new(&rig, dt);
+        p.reset(&Pose::NEUTRAL);
+        let ws = WorkspaceBox::new(&rig, [1.0; 6], STROKE_SHARE);
+        let inside = |z: f64| ws.legs.contains(&[0.0, 0.0, z, 0.0, 0.0, 0.0]);
+        let mut edge = 0.0;
+        while inside(edge - 1e-4) {
+            edge -= 1e-4;
+        }
+        let c = Pose::from_array([0.0, 0.0, edge - 0.05, 0.0, 0.0, 0.0]);
+        let mut q = c;
+        for _ in 0..3000 {
+            q = p.apply(&c);
+            assert!(q.is_finite());
+        }
+        assert!(
+            p.counters.solves > 0 && p.counters.failed_solves == 0,
+            "{:?}",
+            p.counters
+        );
+        assert!(inside(q.z_m * (1.0 - 1e-3)), "{q:?} (edge {edge})");
     }
 
     /// A heave command racing out at 0.6 m/s is braked before the boundary: every pose

@@ -1,7 +1,7 @@
 //! Every bad-input class gives exit code 2 and a message naming the place; nothing is
 //! written under the final output names. A good run writes every file.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 fn washout(args: &[&str]) -> (i32, String, String) {
@@ -16,11 +16,11 @@ fn washout(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("washout-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("washout-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
@@ -56,7 +56,8 @@ fn expect_input_error(args: &[&str], needles: &[&str], out: &Path) {
 
 #[test]
 fn bad_files_and_arguments_exit_2_naming_the_place() {
-    let dir = temp_dir("bad");
+    let dir_tmp = temp_dir("bad");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out");
     let out_s = out.display().to_string();
 
@@ -207,7 +208,8 @@ fn bad_files_and_arguments_exit_2_naming_the_place() {
 
 #[test]
 fn run_writes_every_file_and_run_json_describes_the_platform() {
-    let dir = temp_dir("ok");
+    let dir_tmp = temp_dir("ok");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out");
     let (code, _, err) = washout(&[
         "run",
@@ -279,7 +281,8 @@ fn run_writes_every_file_and_run_json_describes_the_platform() {
 
 #[test]
 fn cue_replays_uneven_recorded_motion() {
-    let dir = temp_dir("cue");
+    let dir_tmp = temp_dir("cue");
+    let dir = dir_tmp.path().to_path_buf();
     let mut text = String::from("t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n");
     let mut t = 0.0f64;
     while t < 10.0 {
@@ -369,7 +372,8 @@ fn line_of(text: &str, needle: &str) -> usize {
 
 #[test]
 fn arrays_of_the_wrong_length_name_file_line_and_field() {
-    let dir = temp_dir("arrays");
+    let dir_tmp = temp_dir("arrays");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out").display().to_string();
     let rig = include_str!("../platforms/default.toml");
     // Too long and too short.
@@ -435,7 +439,8 @@ fn arrays_of_the_wrong_length_name_file_line_and_field() {
 
 #[test]
 fn diverging_aircraft_values_are_refused_with_a_physical_range() {
-    let dir = temp_dir("physical");
+    let dir_tmp = temp_dir("physical");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out").display().to_string();
     let ac = include_str!("../aircraft/c172.toml");
     for (name, key, value, field, hint) in [
@@ -481,7 +486,8 @@ fn diverging_aircraft_values_are_refused_with_a_physical_range() {
 
 #[test]
 fn toml_errors_name_the_real_key_and_table() {
-    let dir = temp_dir("keys");
+    let dir_tmp = temp_dir("keys");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out").display().to_string();
     // Syntax error in a value: the key on that line, in its table.
     let f = write(
@@ -548,7 +554,8 @@ fn toml_errors_name_the_real_key_and_table() {
 
 #[test]
 fn trim_failures_name_the_scenario_line_and_the_cause() {
-    let dir = temp_dir("trim");
+    let dir_tmp = temp_dir("trim");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out").display().to_string();
     let scenario = |v: f64| {
         format!(
@@ -604,7 +611,8 @@ fn trim_failures_name_the_scenario_line_and_the_cause() {
 
 #[test]
 fn recordings_with_absurd_times_and_tiny_log_rates_are_refused() {
-    let dir = temp_dir("times");
+    let dir_tmp = temp_dir("times");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out").display().to_string();
     let header = "t_s,f_x_mps2,f_y_mps2,f_z_mps2,p_radps,q_radps,r_radps\n";
     let f = write(
@@ -647,7 +655,8 @@ fn recordings_with_absurd_times_and_tiny_log_rates_are_refused() {
 
 #[test]
 fn times_are_printed_at_the_log_step() {
-    let dir = temp_dir("clean");
+    let dir_tmp = temp_dir("clean");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out");
     let (code, _, err) = washout(&["run", "throttle-step", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
@@ -668,7 +677,8 @@ fn times_are_printed_at_the_log_step() {
 #[cfg(feature = "gui")]
 #[test]
 fn a_render_run_without_a_session_prints_no_error_lines() {
-    let dir = temp_dir("xdg");
+    let dir_tmp = temp_dir("xdg");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out");
     let o = Command::new(env!("CARGO_BIN_EXE_washout"))
         .args([
@@ -707,7 +717,8 @@ fn a_render_run_without_a_session_prints_no_error_lines() {
 /// preset over `/dev/null` replaced the device) and a rate tune cannot score at.
 #[test]
 fn tune_refuses_bad_lists_outputs_and_rates_up_front() {
-    let dir = temp_dir("tune-args");
+    let dir_tmp = temp_dir("tune-args");
+    let dir = dir_tmp.path().to_path_buf();
     let preset = dir.join("p.toml").display().to_string();
     let out = dir.join("none");
     for (args, needles) in [
@@ -751,7 +762,8 @@ fn tune_refuses_bad_lists_outputs_and_rates_up_front() {
 /// and horizon asked for), a coarser one named no rule.
 #[test]
 fn an_mpc_grid_the_qp_cannot_hold_is_refused_naming_it() {
-    let out = temp_dir("mpc-grid").join("out").display().to_string();
+    let dir_tmp = temp_dir("mpc-grid");
+    let out = dir_tmp.path().join("out").display().to_string();
     for cueing in [
         "mpc:horizon_s=10:grid_s=0.005",
         "mpc:horizon_s=0.2:grid_s=1.0",
@@ -768,7 +780,8 @@ fn an_mpc_grid_the_qp_cannot_hold_is_refused_naming_it() {
 #[cfg(unix)]
 #[test]
 fn a_cueing_file_named_like_an_inline_variant_is_read_as_a_file() {
-    let dir = temp_dir("variant-file");
+    let dir_tmp = temp_dir("variant-file");
+    let dir = dir_tmp.path().to_path_buf();
     write(
         &dir,
         "classical:soft.toml",
@@ -801,7 +814,8 @@ fn a_cueing_file_named_like_an_inline_variant_is_read_as_a_file() {
 #[cfg(feature = "gui")]
 #[test]
 fn a_foreign_frames_folder_is_refused_before_the_flight() {
-    let dir = temp_dir("frames-first");
+    let dir_tmp = temp_dir("frames-first");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out");
     std::fs::create_dir_all(out.join("frames")).unwrap();
     std::fs::write(out.join("frames/notes.txt"), "mine").unwrap();

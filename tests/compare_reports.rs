@@ -19,8 +19,8 @@ fn compare(args: &[&str], out: &std::path::Path) -> String {
 #[test]
 fn compare_writes_metrics_report_and_plots() {
     for scenario in ["throttle-step", "descent"] {
-        let out =
-            std::env::temp_dir().join(format!("washout-compare-{}-{scenario}", std::process::id()));
+        let out_tmp = tempfile::tempdir().unwrap();
+        let out = out_tmp.path().join("out");
         let report = compare(&[scenario, "--cueing", "all"], &out);
         let metrics = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
         let mut lines = metrics.lines();
@@ -68,7 +68,8 @@ fn compare_writes_metrics_report_and_plots() {
 
 #[test]
 fn numerator_gain_study_as_inline_variants() {
-    let out = std::env::temp_dir().join(format!("washout-compare-gain-{}", std::process::id()));
+    let out_tmp = tempfile::tempdir().unwrap();
+    let out = out_tmp.path().join("out");
     let report = compare(
         &[
             "throttle-step",

@@ -6,7 +6,8 @@ use std::process::Command;
 
 #[test]
 fn the_gallery_is_regenerated_with_every_picture_linked() {
-    let dir = std::env::temp_dir().join(format!("washout-figures-{}", std::process::id()));
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().join("out");
     let out = Command::new(env!("CARGO_BIN_EXE_washout"))
         .args(["figures", "--out"])
         .arg(&dir)
@@ -48,5 +49,4 @@ fn the_gallery_is_regenerated_with_every_picture_linked() {
     }
     assert_eq!(page.matches("* **Ours:** ").count(), 13);
     assert!(!page.contains("NaN"), "a measured number is missing");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -313,8 +313,8 @@ fn no_felt_force_step_larger_than_the_aircrafts() {
 /// m/s²); the limiter alone gave `classical` 3.68 there against 0.35.
 #[test]
 fn unseen_keyboard_flights_get_no_felt_steps_from_the_limits() {
-    let dir = std::env::temp_dir().join(format!("washout-unseen-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().to_path_buf();
     /// Name, airspeed (m/s), hold (s), and the keys as (control, delta): pressed at 2 s, 0.5 s
     /// ramps.
     type Flight<'a> = (&'a str, f64, f64, &'a [(&'a str, f64)]);
@@ -379,7 +379,6 @@ fn unseen_keyboard_flights_get_no_felt_steps_from_the_limits() {
             }
         }
     }
-    std::fs::remove_dir_all(&dir).ok();
     assert!(failures.is_empty(), "{failures:#?}");
 }
 

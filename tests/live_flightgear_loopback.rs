@@ -57,8 +57,8 @@ fn free_port() -> u16 {
 #[test]
 fn live_flightgear_follows_fades_and_resumes() {
     let port = free_port();
-    let dir = std::env::temp_dir().join(format!("washout-live-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().join("out");
     let source = format!("flightgear:127.0.0.1:{port}");
     let (mut child, mut stderr) = start_live(
         &[
@@ -173,8 +173,8 @@ fn live_flightgear_follows_fades_and_resumes() {
 #[test]
 fn live_flightgear_generic_uses_body_rates_and_drops_stale_lines() {
     let port = free_port();
-    let dir = std::env::temp_dir().join(format!("washout-live-generic-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().join("out");
     let source = format!("flightgear-generic:127.0.0.1:{port}");
     let (mut child, _stderr) = start_live(&["--source", &source, "--exit-after", "2"], &dir);
     let socket = UdpSocket::bind("127.0.0.1:0").unwrap();

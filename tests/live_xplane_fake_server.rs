@@ -16,8 +16,8 @@ fn live_xplane_subscribes_follows_resubscribes_and_unsubscribes() {
         .set_read_timeout(Some(Duration::from_millis(2)))
         .unwrap();
     let port = xplane.local_addr().unwrap().port();
-    let dir = std::env::temp_dir().join(format!("washout-xplane-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().join("out");
     let mut child = Command::new(env!("CARGO_BIN_EXE_washout"))
         .args([
             "live",

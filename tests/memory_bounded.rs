@@ -19,7 +19,8 @@ fn a_run_logging_every_step_at_10_khz_stays_small() {
         eprintln!("SKIPPED: no /proc");
         return;
     }
-    let dir = std::env::temp_dir().join(format!("washout-memory-{}", std::process::id()));
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().join("out");
     let mut child = Command::new(env!("CARGO_BIN_EXE_washout"))
         .args([
             "run",
@@ -47,7 +48,6 @@ fn a_run_logging_every_step_at_10_khz_stays_small() {
     assert!(status.success());
     let csv = std::fs::read_to_string(dir.join("classical.csv")).unwrap();
     let rows = csv.lines().count() - 1;
-    std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(rows, 400_001, "every step of 40 s at 10 kHz");
     eprintln!("peak resident memory {} MB for {rows} rows", peak / 1024);
     assert!(peak > 0, "VmHWM was read");

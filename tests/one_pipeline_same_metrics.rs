@@ -19,8 +19,8 @@ fn run_compare_and_tune_score_one_scenario_identically() {
     let metrics = evaluate(rows, &rig, &Thresholds::default());
 
     // `run`: the CSV on disk is the library flight's CSV, byte for byte.
-    let dir = std::env::temp_dir().join(format!("washout-same-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().to_path_buf();
     let run_out = dir.join("run");
     let status = Command::new(env!("CARGO_BIN_EXE_washout"))
         .args(["run", "roll-turn", "--cueing", "classical", "--out"])

@@ -3,7 +3,7 @@
 //! leaves no file of the earlier run that the new `run.json` does not list, and a flight that
 //! ends early says so (exit 3, `run.json`, the report's first lines).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
@@ -20,11 +20,11 @@ fn washout(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("washout-out-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("washout-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
@@ -54,7 +54,8 @@ fn expect_exit_2(args: &[&str], needles: &[&str]) {
 
 #[test]
 fn labels_that_name_washout_files_are_refused() {
-    let dir = temp_dir("labels");
+    let dir_tmp = temp_dir("labels");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out");
     let out_s = out.to_str().unwrap();
     for label in [
@@ -92,7 +93,8 @@ fn labels_that_name_washout_files_are_refused() {
 
 #[test]
 fn out_that_cannot_be_a_writable_folder_is_refused_before_any_work() {
-    let dir = temp_dir("outarg");
+    let dir_tmp = temp_dir("outarg");
+    let dir = dir_tmp.path().to_path_buf();
     let file = write(&dir, "a-file", "x");
     let recording = write(
         &dir,
@@ -132,7 +134,8 @@ fn out_that_cannot_be_a_writable_folder_is_refused_before_any_work() {
 
 #[test]
 fn a_rerun_leaves_no_file_of_the_earlier_run_unlisted() {
-    let dir = temp_dir("rerun");
+    let dir_tmp = temp_dir("rerun");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out");
     let out_s = out.to_str().unwrap();
     let (code, _, err) = washout(&[
@@ -165,7 +168,8 @@ const TO_THE_GROUND: &str = "name = \"dive\"\nduration_s = 60.0\n[trim]\nairspee
 
 #[test]
 fn a_flight_that_ends_early_says_so_everywhere() {
-    let dir = temp_dir("early");
+    let dir_tmp = temp_dir("early");
+    let dir = dir_tmp.path().to_path_buf();
     let scenario = write(&dir, "dive.toml", TO_THE_GROUND);
     let out = dir.join("run");
     let (code, _, err) = washout(&["run", &scenario, "--out", out.to_str().unwrap()]);
@@ -194,7 +198,8 @@ fn a_flight_that_ends_early_says_so_everywhere() {
 
 #[test]
 fn an_aircraft_that_diverges_in_trimmed_flight_is_bad_input() {
-    let dir = temp_dir("diverge");
+    let dir_tmp = temp_dir("diverge");
+    let dir = dir_tmp.path().to_path_buf();
     let text = include_str!("../aircraft/c172.toml");
     // Every value within its physical range (the loader refuses e.g. roll_p_per_rad = +100),
     // but the pitch mode is too stiff for a 100 Hz step: only the pre-flight check sees it.
@@ -239,7 +244,8 @@ fn an_aircraft_that_diverges_in_trimmed_flight_is_bad_input() {
 #[cfg(feature = "gui")]
 #[test]
 fn a_failed_render_keeps_the_flight() {
-    let dir = temp_dir("norender");
+    let dir_tmp = temp_dir("norender");
+    let dir = dir_tmp.path().to_path_buf();
     let out = dir.join("out");
     let o = Command::new(env!("CARGO_BIN_EXE_washout"))
         .args([

@@ -109,8 +109,8 @@ fn run_render_writes_frames_for_each_algorithm_and_strips() {
     if common::offscreen(16, 16).is_none() {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("washout-frames-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().join("out");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_washout"))
         .args([
             "run",

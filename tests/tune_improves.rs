@@ -60,8 +60,8 @@ fn assert_better_everywhere(report: &str, expected_rows: usize) {
 
 #[test]
 fn tuned_preset_beats_defaults_everywhere_without_limiting() {
-    let dir = std::env::temp_dir().join(format!("washout-tune-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().to_path_buf();
     let preset = dir.join("preset.toml");
     let report = tune(&preset);
     assert_better_everywhere(&report, 4);
@@ -81,8 +81,8 @@ fn tuned_preset_beats_defaults_everywhere_without_limiting() {
 
 #[test]
 fn optimal_is_tuned_by_its_weights() {
-    let dir = std::env::temp_dir().join(format!("washout-tune-opt-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().to_path_buf();
     let preset = dir.join("optimal-tuned.toml");
     let report = tune_with(&preset, &["--cueing", "optimal", "--iterations", "40"]);
     eprintln!("{report}");
@@ -100,8 +100,8 @@ fn optimal_is_tuned_by_its_weights() {
 /// the held-out one without limiting, and the preset comes home after the return probe.
 #[test]
 fn mpc_is_tuned_by_its_weights() {
-    let dir = std::env::temp_dir().join(format!("washout-tune-mpc-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().to_path_buf();
     let preset = dir.join("mpc-tuned.toml");
     let report = tune_with(
         &preset,

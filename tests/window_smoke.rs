@@ -48,8 +48,11 @@ fn fly_screenshot(tag: &str, args: &[&str]) -> Option<image::RgbaImage> {
         eprintln!("SKIPPED: xvfb-run not installed (make deps)");
         return None;
     }
-    let dir = std::env::temp_dir().join(format!("washout-window-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir_tmp = tempfile::Builder::new()
+        .prefix(&format!("washout-window-{tag}-"))
+        .tempdir()
+        .unwrap();
+    let dir = dir_tmp.path().to_path_buf();
     let shot = dir.join("s.png");
     let output = Command::new("timeout")
         .args(["180", "xvfb-run", "-a", "-s", "-screen 0 1280x800x24"])
@@ -123,7 +126,8 @@ fn fly_window_screenshot_shows_rig_and_plots() {
 #[test]
 fn fly_window_on_a_replayed_recording() {
     // A recording of the roll-turn scenario, played into the window as a live source.
-    let dir = std::env::temp_dir().join(format!("washout-window-rec-{}", std::process::id()));
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().join("out");
     let made = Command::new(env!("CARGO_BIN_EXE_washout"))
         .args(["run", "roll-turn", "--out"])
         .arg(&dir)
@@ -151,8 +155,8 @@ fn fly_with_a_rig_sends_only_park_frames_until_engage() {
         .set_read_timeout(Some(std::time::Duration::from_millis(200)))
         .unwrap();
     let port = listener.local_addr().unwrap().port();
-    let dir = std::env::temp_dir().join(format!("washout-window-rig-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir_tmp = tempfile::tempdir().unwrap();
+    let dir = dir_tmp.path().to_path_buf();
     let profile = include_str!("../rigs/decimal16.toml").replace(
         "transport = \"udp:127.0.0.1:4123\"",
         &format!("transport = \"udp:127.0.0.1:{port}\""),

@@ -46,8 +46,10 @@
 //! already a centimetre outside would otherwise need a leg faster than the limit, and the QP
 //! would have no solution. A failed solve is then a numerical failure or the active-set limit: the
 //! previous plan continues, shifted by its age, and when it runs out the offset is brought to
-//! rest at zero by a critically damped law (the limiter behind keeps the pose inside). Both
-//! are counted ([`PlannerCounters`]). The planner never sees a non-finite command: it lets it
+//! rest at zero by a critically damped law (the limiter behind keeps the pose inside). A
+//! prediction beyond [`PLAN_REACH`] at the first checked step is not solved for but takes
+//! the same fallback, and at a simulation step beyond [`MAX_STEP_S`] the planner stands
+//! aside. All are counted ([`PlannerCounters`]). The planner never sees a non-finite command: it lets it
 //! through to the limiter (which holds its last target) and keeps its own state. A finite
 //! command is planned for clamped to [`COMMAND_REACH`] times each DOF's bound (beyond that
 //! every command is equally far outside, and 1e300 would overflow the prediction); should the
@@ -89,6 +91,19 @@ pub const REST_M: f64 = 1e-9;
 pub const SPEED_SLACK_WEIGHT: f64 = 1e6;
 /// A command is planned for clamped to this many times each DOF's bound.
 pub const COMMAND_REACH: f64 = 1000.0;
+/// How far (m of leg length, m or rad of a DOF) the offset's free response may leave the
+/// prediction outside a position row at the first checked step for the planner to solve: a
+/// command further out (an adversarial jump, or engaging onto a command far outside) cannot
+/// be braked ahead of time, and its QP is so ill-conditioned that the solver spent about
+/// 3 ms on each to declare it infeasible. Such a control step is skipped: the offset returns
+/// to rest and the limiter alone holds the pose.
+pub const PLAN_REACH: f64 = 0.1;
+/// Longest simulation step (s) the planner acts at: two per grid interval. Its plan's jerk is
+/// held for a whole simulation step, so at a coarser step the first interval's jerk acts
+/// longer than planned; at 10 Hz the offset then overshot each re-plan and rang at 7 cm for
+/// the 90 s of the property test's quiet flight. Coarser, the planner stands aside and the
+/// limiter alone holds the pose.
+pub const MAX_STEP_S: f64 = GRID_S / 2.0;
 /// Active-set changes allowed per solve.
 pub const MAX_ACTIVE_SET_CHANGES: u32 = 400;
 const GRAVITY_MPS2: f64 = 9.80665;
@@ -103,6 +118,8 @@ pub struct PlannerCounters {
     pub engaged_steps: u64,
     /// QPs solved.
     pub solves: u64,
+    /// Control steps not solved because the prediction was beyond [`PLAN_REACH`].
+    pub skipped_solves: u64,
     /// Active-set changes over all solves (their mean is the solver's work per solve).
     pub active_set_changes: u64,
     /// Solves that failed (the previous plan or the return to rest took over).
@@ -161,6 +178,8 @@ pub struct WorkspacePlanner {
     /// Per DOF the weights of `q_d`, `q_a` in the linear term (2Δ·wⱼ·…).
     linear_weights: [[f64; 2]; 6],
     dt_s: f64,
+    /// The simulation step is longer than [`MAX_STEP_S`]: the command passes unchanged.
+    stands_aside: bool,
     steps_per_control: u32,
     step_in_control: u32,
     /// The offset per DOF: (d, ḋ, d̈).
@@ -239,6 +258,7 @@ impl WorkspacePlanner {
             solver: QpSolver::new(&p, &a, MAX_ACTIVE_SET_CHANGES),
             linear_weights,
             dt_s,
+            stands_aside: dt_s > MAX_STEP_S,
             steps_per_control,
             step_in_control: 0,
             offset: [[0.0; 3]; 6],
@@ -286,7 +306,7 @@ impl WorkspacePlanner {
     /// The pose for `command` this step: the command less the planned offset.
     pub fn apply(&mut self, command: &Pose) -> Pose {
         let raw = command.to_array();
-        if !raw.iter().all(|v| v.is_finite()) {
+        if self.stands_aside || !raw.iter().all(|v| v.is_finite()) {
             return *command;
         }
         let c: [f64; 6] = std::array::from_fn(|j| {
@@ -427,17 +447,24 @@ impl WorkspacePlanner {
                 }
             }
         }
-        self.counters.solves += 1;
-        let solved = self.solver.solve(&self.q, &self.b);
-        self.counters.active_set_changes += u64::from(self.solver.last_iterations);
-        match solved {
-            Ok(u) => {
-                self.jerk = std::array::from_fn(|j| u[j * NB]);
-                self.plan = Some((u, 0));
-            }
-            Err(_) => {
-                self.counters.failed_solves += 1;
-                self.fallback();
+        // The first checked step's position rows (legs, then DOF bounds) come first.
+        let excess = self.b.rows(0, 24).iter().fold(0.0f64, |m, &b| m.max(-b));
+        if excess > PLAN_REACH {
+            self.counters.skipped_solves += 1;
+            self.fallback();
+        } else {
+            self.counters.solves += 1;
+            let solved = self.solver.solve(&self.q, &self.b);
+            self.counters.active_set_changes += u64::from(self.solver.last_iterations);
+            match solved {
+                Ok(u) => {
+                    self.jerk = std::array::from_fn(|j| u[j * NB]);
+                    self.plan = Some((u, 0));
+                }
+                Err(_) => {
+                    self.counters.failed_solves += 1;
+                    self.fallback();
+                }
             }
         }
         if let Some((_, age)) = &mut self.plan {
@@ -587,6 +614,38 @@ mod tests {
         }
         assert_eq!(last, Pose::NEUTRAL);
         assert!(!p.engaged(), "{:?}", p.counters);
+    }
+
+    /// At a simulation step longer than [`MAX_STEP_S`] (10 Hz here) the planner stands aside:
+    /// a command far outside passes unchanged and nothing is solved.
+    #[test]
+    fn stands_aside_at_a_coarse_simulation_step() {
+        let rig = Rig::load("default").unwrap();
+        let mut p = WorkspacePlanner::new(&rig, 0.1);
+        p.reset(&Pose::NEUTRAL);
+        let c = Pose::from_array([0.5, 0.0, 0.3, 0.0, 0.2, 0.0]);
+        for _ in 0..100 {
+            assert_eq!(p.apply(&c), c);
+        }
+        assert_eq!(p.counters, PlannerCounters::default());
+        assert!(!p.engaged());
+    }
+
+    /// A command far beyond the planner's reach (1 m out in surge, from rest at neutral) is
+    /// not solved for: every control step is skipped, none fails, and the command passes
+    /// while the offset stays at rest (the limiter behind holds the pose).
+    #[test]
+    fn a_command_beyond_reach_is_skipped_not_solved() {
+        let rig = Rig::load("default").unwrap();
+        let mut p = WorkspacePlanner::new(&rig, 1e-3);
+        p.reset(&Pose::NEUTRAL);
+        let c = Pose::from_array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        for _ in 0..1000 {
+            assert_eq!(p.apply(&c), c);
+        }
+        assert_eq!(p.counters.solves, 0, "{:?}", p.counters);
+        assert_eq!(p.counters.skipped_solves, 100, "{:?}", p.counters);
+        assert_eq!(p.counters.failed_solves, 0, "{:?}", p.counters);
     }
 
     /// Engaging onto a command already far outside (a reset at neutral, then the command 5 cm

@@ -15,9 +15,9 @@
 
 use super::joint::JointQp;
 use super::model::{ChannelKind, ChannelModel, ChannelSpec, DiscreteModel};
-use super::params::MpcParams;
+use super::params::{MpcParams, YAW_PULL_SHARE};
 use super::qp::CondensedQp;
-use super::workspace::WorkspaceBox;
+use super::workspace::{BOX_SAFETY, WorkspaceBox};
 use crate::cueing::{
     ChannelSignals, CueOutput, CueingAlgorithm, MotionSample, scale_rates, scale_specific_force,
 };
@@ -171,6 +171,7 @@ impl Mpc {
             return Err(MpcError::NoWorkspace);
         }
         let b = workspace.half_width;
+        let yaw_pull_range_rad = (workspace.single_axis[5] * YAW_PULL_SHARE * BOX_SAFETY).max(1e-6);
         // Leg speed: translational velocities and total angular rates.
         let w_max = p.tilt_rate_limit_radps + p.rate_limit_radps;
         let rates = [
@@ -234,9 +235,11 @@ impl Mpc {
                 ChannelKind::Yaw,
                 ChannelSpec {
                     angle_max_rad: PLAN_MARGIN * b[5],
-                    // The pull back per share of the range, as for roll: yaw's range is a
-                    // fraction of roll's, so the same `w_angle` would let it sit at its bound.
-                    w_angle: p.w_angle * (b[3] / b[5].max(1e-6)).powi(2),
+                    // The pull back per share of the range, as for roll, with yaw's range
+                    // taken at `YAW_PULL_SHARE` of its single-axis range: it is a fraction
+                    // of roll's, so the same `w_angle` would let yaw sit at its bound, and a
+                    // pull scaled to a wider share would bring it home over minutes.
+                    w_angle: p.w_angle * (b[3] / yaw_pull_range_rad).powi(2),
                     ..base
                 },
                 p.canal_yaw,

@@ -22,9 +22,19 @@ pub struct WorkspaceShare {
     pub roll: f64,
     /// Pitch.
     pub pitch: f64,
-    /// Yaw.
+    /// Yaw. A wider share scores better on `roll-turn`, the one tuning flight that reaches
+    /// the 0.2 bound (2.7874 at 0.2, 2.7020 at 0.35, 2.6295 at 0.5, 2.7206 at 0.7 and 1.0;
+    /// README), and yaw's pull back does not weaken with it ([`YAW_PULL_SHARE`]); the default
+    /// stays 0.2 until the presets are tuned with a wider one.
     pub yaw: f64,
 }
+
+/// Yaw's pull back `w_angle` is scaled as if yaw's range were this share of its single-axis
+/// range, whatever [`WorkspaceShare::yaw`] is, so that a wider share lets yaw use more of
+/// its range without slowing its return: with the pull scaled to the share itself, the
+/// return probe ended 0.021 rad from neutral at share 0.5 and 0.104 rad at 1.0 (0.0004 at
+/// 0.2).
+pub const YAW_PULL_SHARE: f64 = 0.2;
 
 impl Default for WorkspaceShare {
     fn default() -> Self {

@@ -195,9 +195,12 @@ def lane_score(data):
     return errs
 
 
-def workspace_rows(rig, stroke_share, yaw_max):
-    half = (rig.leg_hi - rig.leg_lo) / 2 * stroke_share
-    return rig.jacobian, half, yaw_max
+def leg_rows(x, rig, stroke_share):
+    """The linearised legs within `stroke_share` of their half stroke about mid-stroke (as
+    `LegPolytope`), whatever the neutral length: lower ≤ L0 + J·q ≤ upper."""
+    mid, half = (rig.leg_hi + rig.leg_lo) / 2, (rig.leg_hi - rig.leg_lo) / 2 * stroke_share
+    lengths = x @ rig.jacobian.T
+    return [lengths <= mid + half - rig.neutral, lengths >= mid - half - rig.neutral]
 
 
 def preview_bound(ref, dt, rig, stroke_share, yaw_max):
@@ -208,10 +211,9 @@ def preview_bound(ref, dt, rig, stroke_share, yaw_max):
     x = cp.Variable((n, 6))
     v = cp.vec(x, order="F")
     errs = [a @ v - f @ r for a, f, r in zip(amats, filt, ref)]
-    half = (rig.leg_hi - rig.leg_lo) / 2 * stroke_share
     problem = cp.Problem(
         cp.Minimize(sum(cp.norm(e, 2) for e in errs) / math.sqrt(n)),
-        [cp.abs(x @ rig.jacobian.T) <= half, cp.abs(x[:, 5]) <= yaw_max],
+        leg_rows(x, rig, stroke_share) + [cp.abs(x[:, 5]) <= yaw_max],
     )
     problem.solve(solver="CLARABEL")
     if x.value is None:
@@ -234,10 +236,9 @@ def causal(ref, dt, rig, stroke_share, yaw_max, horizon_steps, weights, pull=1e-
     uv = cp.vec(u, order="F")
     free = [cp.Parameter(h) for _ in range(6)]
     errs = [s @ uv + c for s, c in zip(sub, free)]
-    half = (rig.leg_hi - rig.leg_lo) / 2 * stroke_share
     problem = cp.Problem(
         cp.Minimize(sum(w * cp.sum_squares(e) for w, e in zip(weights, errs)) / h + pull * cp.sum_squares(uv)),
-        [cp.abs(u @ rig.jacobian.T) <= half, cp.abs(u[:, 5]) <= yaw_max],
+        leg_rows(u, rig, stroke_share) + [cp.abs(u[:, 5]) <= yaw_max],
     )
     pose = np.zeros((big, 6))
     for k in range(n):
@@ -290,7 +291,8 @@ def main():
     show("lane", lane_score(data))
     ref = references(data, step)
     bound, pose = preview_bound(ref, dt, rig, args.stroke_share, yaw_max)
-    peak = np.abs(pose @ rig.jacobian.T).max() / ((rig.leg_hi - rig.leg_lo) / 2)
+    mid = (rig.leg_hi + rig.leg_lo) / 2
+    peak = np.abs(rig.neutral + pose @ rig.jacobian.T - mid).max() / ((rig.leg_hi - rig.leg_lo) / 2)
     show("preview bound", bound, f"   (peak stroke {peak:.0%})")
     if args.causal:
         weights = [1.0 / max(e, 1e-3) for e in bound]

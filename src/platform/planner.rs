@@ -49,7 +49,8 @@
 //! rest at zero by a critically damped law (the limiter behind keeps the pose inside). A
 //! prediction beyond [`PLAN_REACH`] at the first checked step is not solved for but takes
 //! the same fallback, and at a simulation step beyond [`MAX_STEP_S`] the planner stands
-//! aside. All are counted ([`PlannerCounters`]). The planner never sees a non-finite command: it lets it
+//! aside (no counter moves then). Failed and skipped solves are counted
+//! ([`PlannerCounters`]). The planner never sees a non-finite command: it lets it
 //! through to the limiter (which holds its last target) and keeps its own state. A finite
 //! command is planned for clamped to [`COMMAND_REACH`] times each DOF's bound (beyond that
 //! every command is equally far outside, and 1e300 would overflow the prediction); should the
@@ -95,8 +96,9 @@ pub const COMMAND_REACH: f64 = 1000.0;
 /// prediction outside a position row at the first checked step for the planner to solve: a
 /// command further out (an adversarial jump, or engaging onto a command far outside) cannot
 /// be braked ahead of time, and its QP is so ill-conditioned that the solver spent about
-/// 3 ms on each to declare it infeasible. Such a control step is skipped: the offset returns
-/// to rest and the limiter alone holds the pose.
+/// 3 ms on each to declare it infeasible. Such a control step is skipped and takes the
+/// fallback of a failed solve (the previous plan, then the return to rest); the limiter
+/// behind holds the pose.
 pub const PLAN_REACH: f64 = 0.1;
 /// Longest simulation step (s) the planner acts at: two per grid interval. Its plan's jerk is
 /// held for a whole simulation step, so at a coarser step the first interval's jerk acts

@@ -450,7 +450,11 @@ impl WorkspacePlanner {
             }
         }
         // The first checked step's position rows (legs, then DOF bounds) come first.
-        let excess = self.b.rows(0, 24).iter().fold(0.0f64, |m, &b| m.max(-b));
+        let excess = self
+            .b
+            .rows(0, POSITION_ROWS)
+            .iter()
+            .fold(0.0f64, |m, &b| m.max(-b));
         if excess > PLAN_REACH {
             self.counters.skipped_solves += 1;
             self.fallback();
@@ -525,7 +529,11 @@ fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
 /// the slack's own row `−s ≤ 0`. The pose is `c − d`, so a row on the pose is the negated row
 /// on the offset.
 fn constraint_rows(cd: &Condensed, legs: &LegPolytope, speed: bool) -> DMatrix<f64> {
-    let per_step = if speed { 36 } else { 24 };
+    let per_step = if speed {
+        POSITION_ROWS + 12
+    } else {
+        POSITION_ROWS
+    };
     let slack = 6 * NB;
     let mut a = DMatrix::zeros(per_step * CHECKED_STEPS.len() + 1, 6 * NB + 1);
     let mut row = 0;
@@ -553,6 +561,10 @@ fn constraint_rows(cd: &Condensed, legs: &LegPolytope, speed: bool) -> DMatrix<f
     a[(row, slack)] = -1.0;
     a
 }
+
+/// Position rows per checked step, first in each step's rows: each leg's length and each
+/// DOF's bound, upper and lower.
+const POSITION_ROWS: usize = 24;
 
 /// Rows `row` (a limit above the pose's combination `Σⱼ wⱼ·qⱼ`) and `row + 1` (below) on the
 /// offset's grid step `k` of `g` (position or velocity): `∓Σⱼ wⱼ·g[k, ·]` on each DOF's block

@@ -28,12 +28,17 @@ fn fly_all(name: &str) -> Vec<Row> {
 
 /// Rows of every sim step of `scenario` flown through `name`.
 fn fly_scenario(scenario: &str, name: &str) -> Vec<Row> {
+    fly_at(scenario, name, SIM_HZ)
+}
+
+/// Rows of every sim step of `scenario` flown through `name` at `sim_hz`.
+fn fly_at(scenario: &str, name: &str, sim_hz: f64) -> Vec<Row> {
     let scenario = Scenario::load(scenario).unwrap();
     let model = AircraftModel::load("c172").unwrap();
     let rig = Rig::load("default").unwrap();
     let specs = parse_list(name).unwrap();
-    let source = AircraftSource::scripted(&model, &scenario, 1.0 / SIM_HZ).unwrap();
-    let mut r = fly(source, &rig, &specs, Rates::new(SIM_HZ, SIM_HZ).unwrap()).unwrap();
+    let source = AircraftSource::scripted(&model, &scenario, 1.0 / sim_hz).unwrap();
+    let mut r = fly(source, &rig, &specs, Rates::new(sim_hz, sim_hz).unwrap()).unwrap();
     std::mem::take(&mut r.lanes[0].rows)
 }
 
@@ -494,4 +499,36 @@ fn catching_up_after_a_jump_lands_gently() {
     // The approach's second half brakes at about the catch-up acceleration.
     let peak = peak_accel(&poses[(landed / 2)..=landed], dt);
     assert!(peak <= 1.5 * limits::CATCH_UP_ACCEL, "{peak} m/s²");
+}
+
+/// Below 50 Hz the planner stands aside (its `MAX_STEP_S`), so nothing brakes a fast command
+/// ahead of the boundary: the lane's limiter is then the one without a planner in front, its
+/// band widening with the command's speed. Flown at 25 Hz, every pose is that limiter's, and
+/// the fixed knee (the setting behind the planner) would have let through other poses.
+#[test]
+fn where_the_planner_stands_aside_the_limiter_band_widens() {
+    let hz = 25.0;
+    let rig = Rig::load("default").unwrap();
+    let rows = fly_at(PUSH_LEFT, "classical", hz);
+    let replay = |mut limiter: WorkspaceLimiter| -> (usize, u64) {
+        assert_eq!(limiter.reset(&rig, &rows[0].command).pose, rows[0].pose);
+        let differing = rows[1..]
+            .iter()
+            .filter(|r| limiter.apply(&rig, &r.command).pose != r.pose)
+            .count();
+        (differing, limiter.limited_steps)
+    };
+    let (widening_differs, limited) = replay(WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, 1.0 / hz));
+    let (fixed_differs, _) =
+        replay(WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, 1.0 / hz).behind_planner());
+    eprintln!(
+        "25 Hz push-left: {limited} limited steps; {fixed_differs} of {} poses differ from the fixed knee's",
+        rows.len() - 1
+    );
+    assert!(limited > 0, "the flight must reach the limiter");
+    assert_eq!(widening_differs, 0, "every pose is the widening limiter's");
+    assert!(
+        fixed_differs > 0,
+        "the band must have widened on this flight"
+    );
 }

@@ -35,14 +35,23 @@ impl Lane {
     pub fn new(spec: AlgorithmSpec, rig: &Rig, dt_s: f64) -> Result<Lane> {
         let algorithm = build(&spec, rig, dt_s)?;
         let planner_on = !algorithm.plans_workspace();
+        let planner = WorkspacePlanner::new(rig, dt_s);
+        // The limiter's band widens with a fast command unless a planner brakes it ahead of
+        // time; where the planner stands aside (a step beyond its `MAX_STEP_S`) nothing does.
+        let limiter = WorkspaceLimiter::new(rig, &Pose::NEUTRAL, dt_s);
+        let limiter = if planner.stands_aside() {
+            limiter
+        } else {
+            limiter.behind_planner()
+        };
         Ok(Lane {
             spec,
             rig: rig.clone(),
             cueing: SwitchableCueing::new(algorithm, dt_s),
-            planner: WorkspacePlanner::new(rig, dt_s),
+            planner,
             planner_on,
             planner_reset_pending: false,
-            limiter: WorkspaceLimiter::new(rig, &Pose::NEUTRAL, dt_s).behind_planner(),
+            limiter,
             limited_steps: 0,
             felt: FeltMotionTracker::new(rig, &Pose::NEUTRAL, dt_s),
             dt_s,

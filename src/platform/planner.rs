@@ -300,6 +300,12 @@ impl WorkspacePlanner {
         self.command_accel_raw = [0.0; 6];
     }
 
+    /// Whether the simulation step is longer than [`MAX_STEP_S`], so that every command
+    /// passes unchanged and nothing brakes it ahead of the workspace's boundary.
+    pub fn stands_aside(&self) -> bool {
+        self.stands_aside
+    }
+
     /// Whether an offset is being planned.
     pub fn engaged(&self) -> bool {
         self.engaged

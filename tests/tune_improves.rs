@@ -114,7 +114,7 @@ fn mpc_is_tuned_by_its_weights() {
     for scale in ["scale = 1.0", "rotational_scale = 1.0"] {
         assert!(text.lines().any(|l| l == scale), "{scale}: {text}");
     }
-    assert!(!text.contains("q_rate = 3282.806350011744"), "{text}");
+    assert!(!text.contains("q_rate = 30000.0\n"), "{text}");
 }
 
 /// `washout run SCENARIO --cueing PRESET --out OUT` succeeds.
@@ -148,7 +148,7 @@ fn assert_comes_home(report: &str) {
 }
 
 /// The return probe passes the defaults and fails a parameter set that stays out: `mpc` with
-/// a perceived-rate weight 32× the default's takes minutes to come home.
+/// a perceived-rate weight 3.5× the default's takes minutes to come home.
 #[test]
 fn return_probe_tells_a_platform_that_does_not_come_home() {
     let rig = Rig::load("default").unwrap();

@@ -626,7 +626,7 @@ pub fn mpc() -> Vec<Param<crate::cueing::mpc::MpcParams>> {
             &mut p.q_force_z
         })
         .tune(0.1, 10.0),
-        weight("q_rate", "Q rate", "(rad/s)⁻²/s", |p| &mut p.q_rate).tune(100.0, 30000.0),
+        weight("q_rate", "Q rate", "(rad/s)⁻²/s", |p| &mut p.q_rate).tune(1000.0, 300000.0),
         weight("w_position", "pull x", "m⁻²/s", |p| &mut p.w_position).tune(0.1, 20.0),
         weight("w_velocity", "pull ẋ", "(m/s)⁻²/s", |p| {
             &mut p.w_velocity

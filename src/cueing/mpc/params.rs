@@ -22,19 +22,32 @@ pub struct WorkspaceShare {
     pub roll: f64,
     /// Pitch.
     pub pitch: f64,
-    /// Yaw. A wider share scores better on `roll-turn`, the one tuning flight that reaches
-    /// the 0.2 bound (2.7874 at 0.2, 2.7020 at 0.35, 2.6295 at 0.5, 2.7206 at 0.7 and 1.0;
-    /// README), and yaw's pull back does not weaken with it ([`YAW_PULL_SHARE`]); the default
-    /// stays 0.2 until the presets are tuned with a wider one.
+    /// Yaw. Default 0.5: `roll-turn` is the one tuning flight that reaches the 0.2 bound,
+    /// and with the other defaults its score is 2.8992 at 0.2, 2.8235 at 0.35, 2.7998 at 0.5,
+    /// 2.9939 at 0.7 and 2.9948 at 1.0 (README); yaw's pull back does not weaken with a wider share
+    /// ([`YAW_PULL_SHARE`]).
     pub yaw: f64,
 }
+
+/// Adaptation time constant `τ_a` (s) of the canal models the MPC plans with, in place of
+/// the reference sheet's 30 s (§4.1), which the comparison's perceived signals keep. The
+/// adaptation's zero is the canal's second zero at 0 rad/s: it decides how slow a rotation
+/// must be to go unnoticed, so how freely a plan may bring the rig home. With 30 s, a rate
+/// weight heavy enough to cue the aircraft's rotations (`q_rate` 30000) left the rig 0.0347
+/// rad from neutral after `tune`'s return probe (0.01 allowed); with 10 s it ends 0.0060 rad
+/// out, and the tuning flights score 6.7991 in sum against 7.2485 with the defaults before
+/// (measured on the built-in scenarios, README). 5 s scored 6.8936; 15 s ended the probe
+/// 0.0200 rad out.
+pub const MPC_CANAL_ADAPTATION_S: f64 = 10.0;
 
 /// Yaw's pull back `w_angle` is scaled as if yaw's range were this share of its single-axis
 /// range, whatever [`WorkspaceShare::yaw`] is, so that a wider share lets yaw use more of
 /// its range without slowing its return: with the pull scaled to the share itself, the
 /// return probe ended 0.021 rad from neutral at share 0.5 and 0.104 rad at 1.0 (0.0004 at
-/// 0.2).
-pub const YAW_PULL_SHARE: f64 = 0.2;
+/// 0.2). 0.15 since the rate weight became 30000: at 0.2 yaw ended 0.0105 and 0.0120 rad
+/// out 90 s after two of the property test's adversarial segments (0.01 allowed); 0.15 and
+/// 0.1 pass, the tuning flights scoring 6.7991 and 6.8320 in sum (6.7754 at 0.2).
+pub const YAW_PULL_SHARE: f64 = 0.15;
 
 impl Default for WorkspaceShare {
     fn default() -> Self {
@@ -44,7 +57,7 @@ impl Default for WorkspaceShare {
             z: 0.8,
             roll: 1.0,
             pitch: 1.0,
-            yaw: 0.2,
+            yaw: 0.5,
         }
     }
 }
@@ -101,11 +114,12 @@ pub struct MpcParams {
     pub rate_reference_decay_radps: f64,
     /// Otolith model (the perceived specific force).
     pub otolith: OtolithParams,
-    /// Canal model of the roll axis.
+    /// Canal model of the roll axis (default: the reference sheet's with the adaptation
+    /// time constant [`MPC_CANAL_ADAPTATION_S`]).
     pub canal_roll: CanalParams,
-    /// Canal model of the pitch axis.
+    /// Canal model of the pitch axis (as roll).
     pub canal_pitch: CanalParams,
-    /// Canal model of the yaw axis.
+    /// Canal model of the yaw axis (as roll).
     pub canal_yaw: CanalParams,
     /// Weight on the perceived specific-force error ((m/s²)⁻² s⁻¹), surge and sway.
     pub q_force: f64,
@@ -171,16 +185,26 @@ impl Default for MpcParams {
             reference_decay_radps: 0.3,
             rate_reference_decay_radps: 1.0,
             otolith: OtolithParams::default(),
-            canal_roll: CanalParams::ROLL,
-            canal_pitch: CanalParams::PITCH,
-            canal_yaw: CanalParams::YAW,
+            canal_roll: CanalParams {
+                tau_a_s: MPC_CANAL_ADAPTATION_S,
+                ..CanalParams::ROLL
+            },
+            canal_pitch: CanalParams {
+                tau_a_s: MPC_CANAL_ADAPTATION_S,
+                ..CanalParams::PITCH
+            },
+            canal_yaw: CanalParams {
+                tau_a_s: MPC_CANAL_ADAPTATION_S,
+                ..CanalParams::YAW
+            },
             q_force: 1.0,
             q_force_z: 1.0,
-            // 1 deg/s weighs as 1 m/s², as in the comparison score: (180/π)². A heavier
-            // rate weight scores better on the built-in scenarios (it stops the rotational
-            // cue being used to tilt), but then the platform needs minutes to come home after
-            // a large input: each return is a perceived rate (README, measured).
-            q_rate: 3282.806350011744,
+            // About 9 times the weight at which 1 deg/s weighs as 1 m/s² ((180/π)² =
+            // 3283): the rotational cue is then not used to tilt, and the rig follows the
+            // aircraft's rotations. Measured on the tuning flights (sum of scores, README):
+            // 6.9390 at 10000, 6.7991 at 30000, 6.7595 at 50000; the return probe ends 0.0032,
+            // 0.0060 and 0.0096 rad from neutral (0.01 allowed), so 50000 is at its edge.
+            q_rate: 30000.0,
             w_position: 2.0,
             w_velocity: 0.5,
             w_tilt: 0.05,

@@ -285,8 +285,9 @@ fn keyboard_manoeuvre_felt_steps_bounded_and_no_last_resort() {
 /// (per axis it cannot hold for any algorithm: the unlimited commands already exceed the
 /// aircraft's f_y step of 0.07 m/s², by tilt coordination and the head's lever arm). Measured
 /// with the workspace planner (aircraft 1.14 and 1.06 m/s²): `keyboard-dive-turn` 0.36 / 0.32
-/// / 0.72 / 0.47 / 0.22 for `classical` / `classical-3rd` / `deadzone` / `optimal` / `mpc`,
-/// `keyboard-push-left` 0.70 / 0.85 / 0.71 / 0.60 / 0.20. The limiter alone had 3.07 / 1.57 /
+/// / 0.72 / 0.47 / 0.31 for `classical` / `classical-3rd` / `deadzone` / `optimal` / `mpc`,
+/// `keyboard-push-left` 0.70 / 0.85 / 0.71 / 0.60 / 0.19 (`mpc` 0.22 and 0.20 with its
+/// defaults before 2026-12-24). The limiter alone had 3.07 / 1.57 /
 /// 2.09 / 0.78 and 4.06 / 34.06 / 16.70 / 0.60 (see the README's limiter section).
 #[test]
 fn no_felt_force_step_larger_than_the_aircrafts() {

@@ -340,16 +340,17 @@ fn the_keyboard_manoeuvre_is_flown_without_limiting_or_fallback() {
     assert_eq!(m.limiter.limiter_false_cue_s, 0.0);
 }
 
-/// A wider yaw share than the default still brings yaw home: its pull back is held at the
-/// default share's (`YAW_PULL_SHARE`). After `tune`'s return probe (a doublet on every axis,
-/// then 60 s at rest) yaw ends within the probe's tolerance at shares 0.5 and 1.0; with the
-/// pull scaled to the share it ended 0.021 and 0.104 rad out.
+/// A yaw share wider than the default (0.5) still brings yaw home: its pull back is held at
+/// the value of a narrower share's range (`YAW_PULL_SHARE`). After `tune`'s return probe (a
+/// doublet on every axis, then 60 s at rest) yaw ends within the probe's tolerance at shares
+/// 0.7 and 1.0; with the pull scaled to the share (and the defaults before 2026-12-24) it
+/// ended 0.021 and 0.104 rad out at 0.5 and 1.0.
 #[test]
 fn a_wide_yaw_share_comes_home_after_the_return_probe() {
     let rig = Rig::load("default").unwrap();
     let rates = washout::pipeline::Rates::new(1000.0, 100.0).unwrap();
     let probe = washout::tune::return_probe(rates);
-    for share in [0.5, 1.0] {
+    for share in [0.7, 1.0] {
         let mut p = MpcParams::default();
         p.workspace_share.yaw = share;
         let mut mpc = Mpc::new(p, &rig, rates.dt_s()).unwrap();

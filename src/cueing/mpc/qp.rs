@@ -279,7 +279,8 @@ impl CondensedQp {
 }
 
 /// Most Riccati iterations for the terminal weight (they stop once `P` changes by less than
-/// 10⁻¹⁰ relative; the slowest vestibular mode, 30 s, needs a few thousand 0.1 s steps).
+/// 10⁻¹⁰ relative; the slowest vestibular mode, up to 30 s with the reference canals, needs a
+/// few thousand 0.1 s steps).
 const RICCATI_ITERATIONS: usize = 20_000;
 
 /// The terminal cost `(z_N − Z_r r_N)ᵀ P_f (z_N − Z_r r_N)` of the horizon's last state.
@@ -303,7 +304,8 @@ pub struct TerminalWeight {
 ///   (least squares on the KKT system, so the free integrator states — positions, angles —
 ///   are fixed by the pull-back weights).
 ///
-/// Without it the 2 s horizon is short against the otolith's and canals' slow modes (5–30 s):
+/// Without it the 2 s horizon is short against the otolith's and canals' slow modes (5–30 s;
+/// the default planning canals adapt over 10 s, the reference canals over 30 s):
 /// the closed loop rang for a minute after a large input and a sustained cue drifted past
 /// its static optimum. Zero weight if the recursion does not converge (a model without a
 /// stabilising control; not one this crate builds).

@@ -19,7 +19,8 @@ m/s² and deg/s as `compare` computes it (`Metrics::perceived_error_score`):
   squared-error weights `1/RMS` of the preview bound's errors, a tiny pull to neutral. It is
   one causal design, not a bound: better predictors may do better.
 
-The model is linearised, the same as the MPC's (`src/cueing/mpc/model.rs`): felt
+The model is linearised as the MPC's is (`src/cueing/mpc/model.rs`), with the comparison's
+vestibular models (the MPC's own canals adapt over 10 s by default, these over 30 s): felt
 `f_x = ẍ_h + gθ`, `f_y = ÿ_h − gφ`, `f_z + g = z̈`, felt rates `φ̇, θ̇, ψ̇`, head
 translations `x_h = x + r_z θ`, `y_h = y − r_z φ` (`r_z` the head's cab z, negative), the
 otolith `0.4(13.2s + 1)/((5.33s + 1)(0.66s + 1))` and the canals

@@ -36,10 +36,11 @@ impl Lane {
         let algorithm = build(&spec, rig, dt_s)?;
         let planner_on = !algorithm.plans_workspace();
         let planner = WorkspacePlanner::new(rig, dt_s);
-        // The limiter's band widens with a fast command unless something brakes it ahead of
-        // time: the planner, or an algorithm that plans within the workspace itself (`mpc`,
-        // which has no planner in front and keeps the fixed knee at every step). Where the
-        // planner stands aside (a step beyond its `MAX_STEP_S`) nothing does.
+        // The limiter's band widens with a fast command unless the planner brakes it ahead
+        // of time. The setting is per lane, whatever algorithm is switched in: an `mpc` lane
+        // (no planner in front; it plans within the workspace itself) keeps the fixed knee
+        // too, and where the planner stands aside (a step beyond its `MAX_STEP_S`) every
+        // lane's band widens.
         let limiter = WorkspaceLimiter::new(rig, &Pose::NEUTRAL, dt_s);
         let limiter = if planner.stands_aside() {
             limiter

@@ -23,9 +23,9 @@ pub struct WorkspaceShare {
     /// Pitch.
     pub pitch: f64,
     /// Yaw. Default 0.5: `roll-turn` is the one tuning flight that reaches the 0.2 bound,
-    /// and with the other defaults its score is 2.8992 at 0.2, 2.8235 at 0.35, 2.7998 at 0.5,
-    /// 2.9939 at 0.7 and 2.9948 at 1.0 (README); yaw's pull back does not weaken with a wider share
-    /// ([`YAW_PULL_SHARE`]).
+    /// and with the other defaults its score is 2.8992 at 0.2, 2.8235 at 0.35, 2.7998 at
+    /// 0.5, 2.9939 at 0.7 and 2.9948 at 1.0 (README); yaw's pull back does not weaken with a
+    /// wider share ([`YAW_PULL_SHARE`]).
     pub yaw: f64,
 }
 
@@ -44,9 +44,10 @@ pub const MPC_CANAL_ADAPTATION_S: f64 = 10.0;
 /// range, whatever [`WorkspaceShare::yaw`] is, so that a wider share lets yaw use more of
 /// its range without slowing its return: with the pull scaled to the share itself, the
 /// return probe ended 0.021 rad from neutral at share 0.5 and 0.104 rad at 1.0 (0.0004 at
-/// 0.2; the defaults before 2026-12-24). 0.15 since the rate weight became 30000: at 0.2 yaw ended 0.0105 and 0.0120 rad
-/// out 90 s after two of the property test's adversarial segments (0.01 allowed); 0.15 and
-/// 0.1 pass, the tuning flights scoring 6.7991 and 6.8320 in sum (6.7754 at 0.2).
+/// 0.2; the defaults before 2026-12-24). 0.15 since the rate weight became 30000: at 0.2
+/// yaw ended 0.0105 and 0.0120 rad out 90 s after two of the property test's adversarial
+/// segments (0.01 allowed); 0.15 and 0.1 pass, the tuning flights scoring 6.7991 and 6.8320
+/// in sum (6.7754 at 0.2).
 pub const YAW_PULL_SHARE: f64 = 0.15;
 
 impl Default for WorkspaceShare {

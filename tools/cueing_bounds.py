@@ -3,11 +3,11 @@
 perceived-error score, and what a causal receding-horizon controller reaches.
 
     pip install numpy scipy cvxpy       # numpy 2.4, scipy 1.17, cvxpy 1.9 (Clarabel, OSQP)
-    python3 tools/cueing_bounds.py OUT/pull-up/tuned-mpc.csv [--causal]
+    python3 tools/cueing_bounds.py OUT/pull-up/tuned-mpc.csv [--causal] [--foresight]
 
 Not run by CI. Reads one lane CSV written by `washout run` or `compare` (the aircraft's
 columns `f_x_mps2 … r_radps`; the lane's own `sim_*` columns are scored for comparison) and
-the platform file, and prints three scores, each the sum of the six perceived RMS errors in
+the platform file, and prints up to four scores, each the sum of the six perceived RMS errors in
 m/s² and deg/s as `compare` computes it (`Metrics::perceived_error_score`):
 
 * **lane**: the lane's own felt motion, scored here (agrees with `metrics.csv` to about
@@ -16,8 +16,12 @@ m/s² and deg/s as `compare` computes it (`Metrics::perceived_error_score`):
   future known (a second-order cone program over the pose on a `--grid-s` grid, Clarabel);
 * **causal** (`--causal`): a receding-horizon controller that knows only the past and holds
   the present aircraft signals over its `--horizon-s` horizon, re-planned every grid step, its
-  squared-error weights `1/RMS` of the preview bound's errors, a tiny pull to neutral. It is
-  one causal design, not a bound: better predictors may do better.
+  squared-error weights `1/RMS` of the preview bound's errors (or `--weights`), a tiny pull to
+  neutral. It is one causal design, not a bound: better predictors may do better;
+* **foresight** (`--foresight`): the same controller handed the aircraft's true motion over
+  each horizon. No causal algorithm knows that much, so this is what a perfect predictor
+  could give this controller at most: where it stays above a target, predicting better
+  within the horizon cannot reach it (the whole-flight bound sees further than any horizon).
 
 The model is linearised as the MPC's is (`src/cueing/mpc/model.rs`), with the comparison's
 vestibular models (the MPC's own canals adapt over 10 s by default, these over 30 s): felt
@@ -222,7 +226,11 @@ def preview_bound(ref, dt, rig, stroke_share, yaw_max):
     return [float(np.sqrt(np.mean(e.value**2))) for e in errs], x.value
 
 
-def causal(ref, dt, rig, stroke_share, yaw_max, horizon_steps, weights, pull=1e-3):
+def causal(ref, dt, rig, stroke_share, yaw_max, horizon_steps, weights, pull=1e-3, foresight=False):
+    """The receding-horizon controller's six RMS errors. With `foresight` it is handed the
+    aircraft's true motion over each horizon instead of the present value held: more than
+    any causal algorithm can know, so it shows what a better predictor could gain at most
+    for this horizon and cost."""
     import cvxpy as cp
 
     n = len(ref[0])
@@ -249,7 +257,12 @@ def causal(ref, dt, rig, stroke_share, yaw_max, horizon_steps, weights, pull=1e-
         for i in range(6):
             held = np.empty(big)
             held[: k + 1] = ref[i][: k + 1]
-            held[k + 1 :] = ref[i][k]
+            if foresight:
+                end = min(k + 1 + h, n)
+                held[k + 1 : end] = ref[i][k + 1 : end]
+                held[end:] = ref[i][end - 1]
+            else:
+                held[k + 1 :] = ref[i][k]
             free[i].value = (amats[i] @ past_v - filt[i] @ held)[k : k + h]
         problem.solve(solver="OSQP", warm_start=True, eps_abs=1e-6, eps_rel=1e-6, max_iter=20000)
         if u.value is None:
@@ -275,9 +288,27 @@ def main():
     ap.add_argument("--grid-s", type=float, default=0.1, help="grid step (s); a multiple of the CSV's")
     ap.add_argument("--causal", action="store_true", help="also fly the causal receding-horizon controller")
     ap.add_argument("--horizon-s", type=float, default=4.0)
+    ap.add_argument(
+        "--weights",
+        help="six squared-error weights f_x,f_y,f_z,p,q,r per (m/s²)² and (deg/s)² for the "
+        "receding-horizon controller, in place of 1/RMS of the preview bound's errors",
+    )
+    ap.add_argument(
+        "--foresight",
+        action="store_true",
+        help="also fly the receding-horizon controller handed the true motion over each horizon",
+    )
     args = ap.parse_args()
     if not (0 < args.stroke_share <= 1 and 0 < args.yaw_share <= 1):
         sys.exit("--stroke-share and --yaw-share must be in (0, 1]")
+    given_weights = None
+    if args.weights:
+        try:
+            given_weights = [float(w) for w in args.weights.split(",")]
+        except ValueError as e:
+            sys.exit(f"--weights: {e}")
+        if len(given_weights) != 6 or not all(math.isfinite(w) and w >= 0 for w in given_weights):
+            sys.exit("--weights: six finite weights ≥ 0, f_x,f_y,f_z,p,q,r")
     data = load_csv(args.csv)
     rig = Rig(args.platform)
     t = data["t_s"]
@@ -295,10 +326,13 @@ def main():
     mid = (rig.leg_hi + rig.leg_lo) / 2
     peak = np.abs(rig.neutral + pose @ rig.jacobian.T - mid).max() / ((rig.leg_hi - rig.leg_lo) / 2)
     show("preview bound", bound, f"   (peak stroke {peak:.0%})")
+    weights = given_weights or [1.0 / max(e, 1e-3) for e in bound]
+    steps = max(2, round(args.horizon_s / dt))
     if args.causal:
-        weights = [1.0 / max(e, 1e-3) for e in bound]
-        errs = causal(ref, dt, rig, args.stroke_share, yaw_max, max(2, round(args.horizon_s / dt)), weights)
-        show("causal", errs)
+        show("causal", causal(ref, dt, rig, args.stroke_share, yaw_max, steps, weights))
+    if args.foresight:
+        errs = causal(ref, dt, rig, args.stroke_share, yaw_max, steps, weights, foresight=True)
+        show(f"foresight {steps * dt:g} s", errs)
 
 
 if __name__ == "__main__":

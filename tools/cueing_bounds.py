@@ -4,6 +4,7 @@ perceived-error score, and what a causal receding-horizon controller reaches.
 
     pip install numpy scipy cvxpy       # numpy 2.4, scipy 1.17, cvxpy 1.9 (Clarabel, OSQP)
     python3 tools/cueing_bounds.py OUT/pull-up/tuned-mpc.csv [--causal] [--foresight]
+        [--horizon-s S] [--weights F_X,F_Y,F_Z,P,Q,R]
 
 Not run by CI. Reads one lane CSV written by `washout run` or `compare` (the aircraft's
 columns `f_x_mps2 … r_radps`; the lane's own `sim_*` columns are scored for comparison) and
@@ -19,9 +20,9 @@ m/s² and deg/s as `compare` computes it (`Metrics::perceived_error_score`):
   squared-error weights `1/RMS` of the preview bound's errors (or `--weights`), a tiny pull to
   neutral. It is one causal design, not a bound: better predictors may do better;
 * **foresight** (`--foresight`): the same controller handed the aircraft's true motion over
-  each horizon. No causal algorithm knows that much, so this is what a perfect predictor
-  could give this controller at most: where it stays above a target, predicting better
-  within the horizon cannot reach it (the whole-flight bound sees further than any horizon).
+  each horizon, which no causal algorithm knows: what this controller scores with a perfect
+  predictor over its horizon. Not a bound on other predictors or horizons: the closed-loop
+  score is not the horizon's objective, so a wrong prediction can score better.
 
 The model is linearised as the MPC's is (`src/cueing/mpc/model.rs`), with the comparison's
 vestibular models (the MPC's own canals adapt over 10 s by default, these over 30 s): felt
@@ -227,10 +228,10 @@ def preview_bound(ref, dt, rig, stroke_share, yaw_max):
 
 
 def causal(ref, dt, rig, stroke_share, yaw_max, horizon_steps, weights, pull=1e-3, foresight=False):
-    """The receding-horizon controller's six RMS errors. With `foresight` it is handed the
-    aircraft's true motion over each horizon instead of the present value held: more than
-    any causal algorithm can know, so it shows what a better predictor could gain at most
-    for this horizon and cost."""
+    """The receding-horizon controller's six RMS errors and the number of solves OSQP did
+    not report optimal (inaccurate ones are used as they are). With `foresight` it is handed
+    the aircraft's true motion over each horizon instead of the present value held, which
+    no causal algorithm knows."""
     import cvxpy as cp
 
     n = len(ref[0])
@@ -250,6 +251,7 @@ def causal(ref, dt, rig, stroke_share, yaw_max, horizon_steps, weights, pull=1e-
         leg_rows(u, rig, stroke_share) + [cp.abs(u[:, 5]) <= yaw_max],
     )
     pose = np.zeros((big, 6))
+    not_optimal = 0
     for k in range(n):
         past = pose.copy()
         past[k:] = 0.0
@@ -267,11 +269,13 @@ def causal(ref, dt, rig, stroke_share, yaw_max, horizon_steps, weights, pull=1e-
         problem.solve(solver="OSQP", warm_start=True, eps_abs=1e-6, eps_rel=1e-6, max_iter=20000)
         if u.value is None:
             sys.exit(f"causal: step {k}: the solver returned {problem.status}")
+        not_optimal += problem.status != "optimal"
         pose[k] = u.value[0]
     pose = pose[:n]
     amats, filt = error_mats(n, dt, rig.head_z)
     v = pose.T.reshape(-1)
-    return [float(np.sqrt(np.mean((a @ v - f @ r) ** 2))) for a, f, r in zip(amats, filt, ref)]
+    errs = [float(np.sqrt(np.mean((a @ v - f @ r) ** 2))) for a, f, r in zip(amats, filt, ref)]
+    return errs, not_optimal
 
 
 def show(name, errs, extra=""):
@@ -287,7 +291,7 @@ def main():
     ap.add_argument("--yaw-share", type=float, default=1.0, help="share of the single-axis yaw range")
     ap.add_argument("--grid-s", type=float, default=0.1, help="grid step (s); a multiple of the CSV's")
     ap.add_argument("--causal", action="store_true", help="also fly the causal receding-horizon controller")
-    ap.add_argument("--horizon-s", type=float, default=4.0)
+    ap.add_argument("--horizon-s", type=float, default=4.0, help="receding horizon (s)")
     ap.add_argument(
         "--weights",
         help="six squared-error weights f_x,f_y,f_z,p,q,r per (m/s²)² and (deg/s)² for the "
@@ -301,8 +305,12 @@ def main():
     args = ap.parse_args()
     if not (0 < args.stroke_share <= 1 and 0 < args.yaw_share <= 1):
         sys.exit("--stroke-share and --yaw-share must be in (0, 1]")
+    if not (math.isfinite(args.horizon_s) and args.horizon_s > 0):
+        sys.exit("--horizon-s must be a finite number of seconds > 0")
+    if args.weights is not None and not (args.causal or args.foresight):
+        sys.exit("--weights is for the receding-horizon controller: give --causal or --foresight")
     given_weights = None
-    if args.weights:
+    if args.weights is not None:
         try:
             given_weights = [float(w) for w in args.weights.split(",")]
         except ValueError as e:
@@ -328,11 +336,10 @@ def main():
     show("preview bound", bound, f"   (peak stroke {peak:.0%})")
     weights = given_weights or [1.0 / max(e, 1e-3) for e in bound]
     steps = max(2, round(args.horizon_s / dt))
-    if args.causal:
-        show("causal", causal(ref, dt, rig, args.stroke_share, yaw_max, steps, weights))
-    if args.foresight:
-        errs = causal(ref, dt, rig, args.stroke_share, yaw_max, steps, weights, foresight=True)
-        show(f"foresight {steps * dt:g} s", errs)
+    for name, flag, foresight in [("causal", args.causal, False), ("foresight", args.foresight, True)]:
+        if flag:
+            errs, not_optimal = causal(ref, dt, rig, args.stroke_share, yaw_max, steps, weights, foresight=foresight)
+            show(f"{name} {steps * dt:g} s", errs, f"   ({not_optimal} of {len(ref[0])} solves not optimal)")
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@
 //!
 //! Every `1/control_rate_hz` seconds each channel's QP is solved from the present state for
 //! the reference over the horizon (causal: the present input held or decaying; preview: the
-//! future samples handed over with [`Mpc::set_preview`]). Between solves the plan's control
+//! future samples handed over with [`Mpc::set_preview`], faded as the causal one decays). Between solves the plan's control
 //! for the elapsed time (held over its grid interval) drives the model at the simulation
 //! step, so the pose is the plan's trajectory interpolated at the simulation rate, with
 //! continuous position and velocity. A failed solve (infeasible, iteration limit,
@@ -89,10 +89,10 @@ impl Channel {
 /// forces.
 const REFERENCE_IS_RATE: [&[bool]; 4] = [&[false, true], &[false, true], &[false], &[true]];
 
-/// Channel `c`'s causal decay factors over `steps` grid steps of `grid_s` (s), stacked as its
+/// Channel `c`'s reference fade over `steps` grid steps of `grid_s` (s), stacked as its
 /// horizon reference is: `e^(−λ·k·h)` with λ = `reference_decay_radps` for a specific force,
-/// `rate_reference_decay_radps` for a rate.
-fn causal_decay(p: &MpcParams, c: usize, grid_s: f64, steps: usize) -> DVector<f64> {
+/// `rate_reference_decay_radps` for a rate (see [`Mpc::horizon_reference`]).
+fn reference_fade(p: &MpcParams, c: usize, grid_s: f64, steps: usize) -> DVector<f64> {
     let kinds = REFERENCE_IS_RATE[c];
     DVector::from_iterator(
         steps * kinds.len(),
@@ -124,9 +124,9 @@ pub struct Mpc {
     preview: Vec<MotionSample>,
     preview_spacing_s: f64,
     reference_now: [DVector<f64>; 4],
-    /// Per channel, the causal prediction's factor for each stacked reference entry over the
-    /// horizon: `e^(−λ·k·h)` at `k·n_r + j`, λ the force's or the rates' decay.
-    causal_decay: [DVector<f64>; 4],
+    /// Per channel, the fade of each stacked reference entry over the horizon (causal and
+    /// preview): `e^(−λ·k·h)` at `k·n_r + j`, λ the force's or the rates' decay.
+    reference_fade: [DVector<f64>; 4],
     /// Every solve fails (the fallback test's seam; see [`Mpc::fail_every_solve`]).
     fail_every_solve: bool,
     /// The poses the last successful plan predicts at grid steps 1..N.
@@ -278,7 +278,7 @@ impl Mpc {
         );
         let control_period_s = 1.0 / p.control_rate_hz;
         let steps_per_control = (control_period_s / dt_s).round().max(1.0) as u64;
-        let causal_decay = std::array::from_fn(|c| causal_decay(p, c, grid_s, steps));
+        let reference_fade = std::array::from_fn(|c| reference_fade(p, c, grid_s, steps));
         Ok(Mpc {
             params,
             workspace,
@@ -292,7 +292,7 @@ impl Mpc {
             preview: Vec::new(),
             preview_spacing_s: dt_s,
             reference_now: std::array::from_fn(|c| DVector::zeros(REFERENCE_IS_RATE[c].len())),
-            causal_decay,
+            reference_fade,
             fail_every_solve: false,
             predicted: Vec::new(),
         })
@@ -363,7 +363,17 @@ impl Mpc {
         ]
     }
 
-    /// The stacked reference over the horizon for channel `c`.
+    /// The stacked reference over the horizon for channel `c`: `r(t + τ)·e^(−λτ)`, where
+    /// `r(t + τ)` is the present value (causal) or the previewed one (preview), and `λ` the
+    /// reference decay of its kind (force or rate). The fade is what the causal prediction
+    /// is; on a previewed reference it makes the far end of the horizon count less, so the
+    /// plan does not commit the rig to a cue (a rotation above all) that it would have to
+    /// return from just beyond the horizon, where the cost no longer looks. Measured on the
+    /// built-in scenarios with the defaults of 2026-12-24 (README): unfaded, preview scored
+    /// worse than causal on three of the four (throttle-step 2.3004 against 2.1643, descent
+    /// 1.9684 against 1.8350, pull-up 1.8089 against 1.4832); faded, better on all four
+    /// (2.1232, 2.6887 against 2.7998 on roll-turn, 1.7841, 1.4178). Both decays at 0 give
+    /// the previewed reference as it is.
     fn horizon_reference(&self, c: usize, now: &DVector<f64>) -> DVector<f64> {
         let n = self.qp_steps();
         let nr = now.len();
@@ -377,9 +387,10 @@ impl Mpc {
                     .min(self.preview.len() - 1);
                 self.references(&self.preview[i])[c].clone()
             } else {
-                now.component_mul(&self.causal_decay[c].rows(k * nr, nr))
+                now.clone()
             };
-            r.rows_mut(k * nr, nr).copy_from(&value);
+            r.rows_mut(k * nr, nr)
+                .copy_from(&value.component_mul(&self.reference_fade[c].rows(k * nr, nr)));
         }
         r
     }

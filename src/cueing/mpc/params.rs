@@ -98,16 +98,20 @@ pub struct MpcParams {
     /// applied at the simulation rate.
     pub control_rate_hz: f64,
     /// Preview mode: the future reference is handed to the algorithm (scripted scenarios,
-    /// recordings) instead of being predicted from the present.
+    /// recordings) instead of being predicted from the present. The previewed reference is
+    /// faded over the horizon as the causal prediction decays (`reference_decay_radps`,
+    /// `rate_reference_decay_radps`; both 0 hand it over unfaded): unfaded, preview scored
+    /// worse than causal on three of the four built-in scenarios (README).
     pub preview: bool,
     /// Causal prediction of the future specific-force reference, `r(t + τ) = r(t)·e^(−λτ)`
-    /// (rad/s); 0 holds the present value over the horizon. Default 0.3: measured on the tuning
+    /// (rad/s); 0 holds the present value over the horizon. In preview mode the previewed
+    /// force is faded by the same `e^(−λτ)`. Default 0.3: measured on the tuning
     /// scenarios, a faster decay scores better on transient manoeuvres but delivers less of
     /// a sustained cue (steady felt share of a sustained surge or sway step: 0.99 at 0,
     /// 0.75 at 0.1, 0.37 at 0.3, 0.10 at 0.5; the wrong sign from about 0.6 on).
     pub reference_decay_radps: f64,
     /// Causal prediction of the future angular-rate reference, `ω(t + τ) = ω(t)·e^(−λτ)`
-    /// (rad/s), apart from the force's: an aircraft holds a load or an attitude for many
+    /// (rad/s), and the fade of a previewed rate, apart from the force's: an aircraft holds a load or an attitude for many
     /// seconds but a body rate only briefly, and a held rate plans the rotational cue into
     /// an angle it must then return from (a felt rate of its own). Default 1.0: the best of
     /// 0.3 (the force's), 0.5, 0.75, 1, 1.5, 2 and 3 rad/s on the tuning scenarios

@@ -291,7 +291,7 @@ def main():
     ap.add_argument("--yaw-share", type=float, default=1.0, help="share of the single-axis yaw range")
     ap.add_argument("--grid-s", type=float, default=0.1, help="grid step (s); a multiple of the CSV's")
     ap.add_argument("--causal", action="store_true", help="also fly the causal receding-horizon controller")
-    ap.add_argument("--horizon-s", type=float, default=4.0, help="receding horizon (s)")
+    ap.add_argument("--horizon-s", type=float, help="receding horizon (s); default 4")
     ap.add_argument(
         "--weights",
         help="six squared-error weights f_x,f_y,f_z,p,q,r per (m/s²)² and (deg/s)² for the "
@@ -305,18 +305,24 @@ def main():
     args = ap.parse_args()
     if not (0 < args.stroke_share <= 1 and 0 < args.yaw_share <= 1):
         sys.exit("--stroke-share and --yaw-share must be in (0, 1]")
-    if not (math.isfinite(args.horizon_s) and args.horizon_s > 0):
+    for given, name in [(args.horizon_s, "--horizon-s"), (args.weights, "--weights")]:
+        if given is not None and not (args.causal or args.foresight):
+            sys.exit(f"{name} is for the receding-horizon controller: give --causal or --foresight")
+    horizon_s = 4.0 if args.horizon_s is None else args.horizon_s
+    if not (math.isfinite(horizon_s) and horizon_s > 0):
         sys.exit("--horizon-s must be a finite number of seconds > 0")
-    if args.weights is not None and not (args.causal or args.foresight):
-        sys.exit("--weights is for the receding-horizon controller: give --causal or --foresight")
     given_weights = None
     if args.weights is not None:
         try:
             given_weights = [float(w) for w in args.weights.split(",")]
         except ValueError as e:
             sys.exit(f"--weights: {e}")
-        if len(given_weights) != 6 or not all(math.isfinite(w) and w >= 0 for w in given_weights):
-            sys.exit("--weights: six finite weights ≥ 0, f_x,f_y,f_z,p,q,r")
+        if (
+            len(given_weights) != 6
+            or not all(math.isfinite(w) and w >= 0 for w in given_weights)
+            or max(given_weights) <= 0
+        ):
+            sys.exit("--weights: six finite weights ≥ 0, one of them > 0: f_x,f_y,f_z,p,q,r")
     data = load_csv(args.csv)
     rig = Rig(args.platform)
     t = data["t_s"]
@@ -335,7 +341,7 @@ def main():
     peak = np.abs(rig.neutral + pose @ rig.jacobian.T - mid).max() / ((rig.leg_hi - rig.leg_lo) / 2)
     show("preview bound", bound, f"   (peak stroke {peak:.0%})")
     weights = given_weights or [1.0 / max(e, 1e-3) for e in bound]
-    steps = max(2, round(args.horizon_s / dt))
+    steps = max(2, round(horizon_s / dt))
     for name, flag, foresight in [("causal", args.causal, False), ("foresight", args.foresight, True)]:
         if flag:
             errs, not_optimal = causal(ref, dt, rig, args.stroke_share, yaw_max, steps, weights, foresight=foresight)

@@ -3,8 +3,9 @@
 //! and the last plan.
 //!
 //! Every `1/control_rate_hz` seconds each channel's QP is solved from the present state for
-//! the reference over the horizon (causal: the present input held or decaying; preview: the
-//! future samples handed over with [`Mpc::set_preview`], faded as the causal one decays). Between solves the plan's control
+//! the reference over the horizon (causal: the present input held or decaying; preview:
+//! the future samples handed over with [`Mpc::set_preview`], faded as the causal one
+//! decays). Between solves the plan's control
 //! for the elapsed time (held over its grid interval) drives the model at the simulation
 //! step, so the pose is the plan's trajectory interpolated at the simulation rate, with
 //! continuous position and velocity. A failed solve (infeasible, iteration limit,
@@ -365,15 +366,12 @@ impl Mpc {
 
     /// The stacked reference over the horizon for channel `c`: `r(t + τ)·e^(−λτ)`, where
     /// `r(t + τ)` is the present value (causal) or the previewed one (preview), and `λ` the
-    /// reference decay of its kind (force or rate). The fade is what the causal prediction
-    /// is; on a previewed reference it makes the far end of the horizon count less, so the
-    /// plan does not commit the rig to a cue (a rotation above all) that it would have to
-    /// return from just beyond the horizon, where the cost no longer looks. Measured on the
-    /// built-in scenarios with the defaults of 2026-12-24 (README): unfaded, preview scored
-    /// worse than causal on three of the four (throttle-step 2.3004 against 2.1643, descent
-    /// 1.9684 against 1.8350, pull-up 1.8089 against 1.4832); faded, better on all four
-    /// (2.1232, 2.6887 against 2.7998 on roll-turn, 1.7841, 1.4178). Both decays at 0 give
-    /// the previewed reference as it is.
+    /// reference decay of its kind (force or rate). For the causal reference the fade is the
+    /// prediction itself. A previewed reference is faded too, so its far end counts less,
+    /// the held last entry that the terminal cost assumes for ever included. Unfaded, preview
+    /// scored worse than causal on three of the four built-in scenarios, with larger
+    /// perceived-rate errors; faded, better on all four (README, "Preview"). Both decays at 0
+    /// give the previewed reference as it is.
     fn horizon_reference(&self, c: usize, now: &DVector<f64>) -> DVector<f64> {
         let n = self.qp_steps();
         let nr = now.len();
@@ -647,5 +645,57 @@ mod tests {
         let t = (mpc.qp_steps() - 1) as f64 * h;
         assert!((heave[mpc.qp_steps() - 1] - (-0.2 * t).exp()).abs() < 1e-12);
         assert!((yaw[mpc.qp_steps() - 1] - (-1.5 * t).exp()).abs() < 1e-12);
+    }
+
+    /// A previewed reference is faded as the causal one decays, each kind at its own rate,
+    /// past the first entry (the present); with both decays at 0 it is handed over as it is.
+    #[test]
+    fn a_previewed_reference_is_faded_as_the_causal_one_decays() {
+        use nalgebra::Vector3;
+        let future = MotionSample {
+            specific_force_mps2: Vector3::new(0.8, -0.4, -9.3),
+            rates_radps: Vector3::new(0.05, -0.03, 0.02),
+        };
+        let now = [
+            DVector::from_vec(vec![0.1, 0.01]),
+            DVector::from_vec(vec![-0.2, 0.02]),
+            DVector::from_vec(vec![0.3]),
+            DVector::from_vec(vec![0.04]),
+        ];
+        for (force_decay, rate_decay) in [(0.2, 1.5), (0.0, 0.0)] {
+            let params = MpcParams {
+                preview: true,
+                reference_decay_radps: force_decay,
+                rate_reference_decay_radps: rate_decay,
+                ..MpcParams::default()
+            };
+            let dt = 0.001;
+            let mut mpc = Mpc::new(params, &Rig::load("default").unwrap(), dt).unwrap();
+            mpc.set_preview(&vec![future; 3000], dt);
+            let previewed = mpc.references(&future);
+            for c in 0..4 {
+                let r = mpc.horizon_reference(c, &now[c]);
+                let kinds = REFERENCE_IS_RATE[c];
+                for k in 0..mpc.qp_steps() {
+                    let t = k as f64 * mpc.grid_s;
+                    for (j, &is_rate) in kinds.iter().enumerate() {
+                        let got = r[k * kinds.len() + j];
+                        let want = if k == 0 {
+                            now[c][j]
+                        } else {
+                            let lambda = if is_rate { rate_decay } else { force_decay };
+                            previewed[c][j] * (-lambda * t).exp()
+                        };
+                        assert!(
+                            (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                            "decays {force_decay}/{rate_decay}, channel {c} k {k} j {j}: {got}"
+                        );
+                        if force_decay == 0.0 && k > 0 {
+                            assert_eq!(got, previewed[c][j], "unfaded at k {k}");
+                        }
+                    }
+                }
+            }
+        }
     }
 }

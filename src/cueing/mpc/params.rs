@@ -100,8 +100,10 @@ pub struct MpcParams {
     /// Preview mode: the future reference is handed to the algorithm (scripted scenarios,
     /// recordings) instead of being predicted from the present. The previewed reference is
     /// faded over the horizon as the causal prediction decays (`reference_decay_radps`,
-    /// `rate_reference_decay_radps`; both 0 hand it over unfaded): unfaded, preview scored
-    /// worse than causal on three of the four built-in scenarios (README).
+    /// `rate_reference_decay_radps`, the same two values for both modes; both 0 hand it
+    /// over unfaded): unfaded, preview scored worse than causal on three of the four
+    /// built-in scenarios (README). So a sustained cue's steady felt share is the causal
+    /// one in preview mode too (0.37 of a sustained surge or sway step at the default 0.3).
     pub preview: bool,
     /// Causal prediction of the future specific-force reference, `r(t + τ) = r(t)·e^(−λτ)`
     /// (rad/s); 0 holds the present value over the horizon. In preview mode the previewed
@@ -111,9 +113,10 @@ pub struct MpcParams {
     /// 0.75 at 0.1, 0.37 at 0.3, 0.10 at 0.5; the wrong sign from about 0.6 on).
     pub reference_decay_radps: f64,
     /// Causal prediction of the future angular-rate reference, `ω(t + τ) = ω(t)·e^(−λτ)`
-    /// (rad/s), and the fade of a previewed rate, apart from the force's: an aircraft holds a load or an attitude for many
-    /// seconds but a body rate only briefly, and a held rate plans the rotational cue into
-    /// an angle it must then return from (a felt rate of its own). Default 1.0: the best of
+    /// (rad/s), and the fade of a previewed rate, apart from the force's: an aircraft holds a
+    /// load or an attitude for many seconds but a body rate only briefly, and a held rate
+    /// plans the rotational cue into an angle it must then return from (a felt rate of its
+    /// own). Default 1.0: the best of
     /// 0.3 (the force's), 0.5, 0.75, 1, 1.5, 2 and 3 rad/s on the tuning scenarios
     /// (`throttle-step`, `roll-turn`, `descent`: score sum 7.61 at 0.3, 7.25 at 1, 7.36 at 3).
     pub rate_reference_decay_radps: f64,

@@ -257,15 +257,14 @@ def causal(ref, dt, rig, stroke_share, yaw_max, horizon_steps, weights, pull=1e-
         past[k:] = 0.0
         past_v = past.T.reshape(-1)
         for i in range(6):
-            held = np.empty(big)
-            held[: k + 1] = ref[i][: k + 1]
-            if foresight:
-                end = min(k + 1 + h, n)
-                held[k + 1 : end] = ref[i][k + 1 : end]
-                held[end:] = ref[i][end - 1]
-            else:
-                held[k + 1 :] = ref[i][k]
-            free[i].value = (amats[i] @ past_v - filt[i] @ held)[k : k + h]
+            # The reference as the controller knows it: the past, then the present held, or
+            # with foresight the true motion over the horizon (then its last value held).
+            known = np.empty(big)
+            known[: k + 1] = ref[i][: k + 1]
+            end = min(k + 1 + h, n) if foresight else k + 1
+            known[k + 1 : end] = ref[i][k + 1 : end]
+            known[end:] = ref[i][end - 1]
+            free[i].value = (amats[i] @ past_v - filt[i] @ known)[k : k + h]
         problem.solve(solver="OSQP", warm_start=True, eps_abs=1e-6, eps_rel=1e-6, max_iter=20000)
         if u.value is None:
             sys.exit(f"causal: step {k}: the solver returned {problem.status}")

@@ -5,9 +5,8 @@
 //! Every `1/control_rate_hz` seconds each channel's QP is solved from the present state for
 //! the reference over the horizon (causal: the present input held or decaying; preview:
 //! the future samples handed over with [`Mpc::set_preview`], faded as the causal one
-//! decays). Between solves the plan's control
-//! for the elapsed time (held over its grid interval) drives the model at the simulation
-//! step, so the pose is the plan's trajectory interpolated at the simulation rate, with
+//! decays). Between solves the plan's control for the elapsed time (held over its grid
+//! interval) drives the model at the simulation step, so the pose is the plan's trajectory interpolated at the simulation rate, with
 //! continuous position and velocity. A failed solve (infeasible, iteration limit,
 //! numerical, non-finite data) is counted and the previous plan is continued, shifted by
 //! its age; once it is used up the channel returns to neutral as a critically damped
@@ -379,16 +378,16 @@ impl Mpc {
         let use_preview = self.params.preview && !self.preview.is_empty();
         for k in 0..n {
             let t = k as f64 * self.grid_s;
+            let fade = self.reference_fade[c].rows(k * nr, nr);
             let value = if use_preview && k > 0 {
                 let i = ((t / self.preview_spacing_s).round() as usize)
                     .saturating_sub(1)
                     .min(self.preview.len() - 1);
-                self.references(&self.preview[i])[c].clone()
+                self.references(&self.preview[i])[c].component_mul(&fade)
             } else {
-                now.clone()
+                now.component_mul(&fade)
             };
-            r.rows_mut(k * nr, nr)
-                .copy_from(&value.component_mul(&self.reference_fade[c].rows(k * nr, nr)));
+            r.rows_mut(k * nr, nr).copy_from(&value);
         }
         r
     }

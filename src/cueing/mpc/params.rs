@@ -107,18 +107,18 @@ pub struct MpcParams {
     pub preview: bool,
     /// Causal prediction of the future specific-force reference, `r(t + τ) = r(t)·e^(−λτ)`
     /// (rad/s); 0 holds the present value over the horizon. In preview mode the previewed
-    /// force is faded by the same `e^(−λτ)`. Default 0.3: measured on the tuning
-    /// scenarios, a faster decay scores better on transient manoeuvres but delivers less of
-    /// a sustained cue (steady felt share of a sustained surge or sway step: 0.99 at 0,
+    /// force is faded by the same `e^(−λτ)`. Default 0.3: measured on the tuning scenarios,
+    /// a faster decay scores better on transient manoeuvres but delivers less of a
+    /// sustained cue (steady felt share of a sustained surge or sway step: 0.99 at 0,
     /// 0.75 at 0.1, 0.37 at 0.3, 0.10 at 0.5; the wrong sign from about 0.6 on).
     pub reference_decay_radps: f64,
     /// Causal prediction of the future angular-rate reference, `ω(t + τ) = ω(t)·e^(−λτ)`
     /// (rad/s), and the fade of a previewed rate, apart from the force's: an aircraft holds a
     /// load or an attitude for many seconds but a body rate only briefly, and a held rate
     /// plans the rotational cue into an angle it must then return from (a felt rate of its
-    /// own). Default 1.0: the best of
-    /// 0.3 (the force's), 0.5, 0.75, 1, 1.5, 2 and 3 rad/s on the tuning scenarios
-    /// (`throttle-step`, `roll-turn`, `descent`: score sum 7.61 at 0.3, 7.25 at 1, 7.36 at 3).
+    /// own). Default 1.0: the best of 0.3 (the force's), 0.5, 0.75, 1, 1.5, 2 and 3 rad/s on
+    /// the tuning scenarios (`throttle-step`, `roll-turn`, `descent`: score sum 7.61 at 0.3,
+    /// 7.25 at 1, 7.36 at 3).
     pub rate_reference_decay_radps: f64,
     /// Otolith model (the perceived specific force).
     pub otolith: OtolithParams,

@@ -76,6 +76,46 @@ impl EulerTrig {
     }
 }
 
+/// The sines and cosines of a pose's three angles, kept with those angles: a stage that
+/// computed them hands them on, and a later stage takes them only for the same angles, bit
+/// for bit (a pose changed on the way gets its own). It saves work only and never changes a
+/// result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseTrig {
+    /// (φ, θ, ψ) the sines and cosines belong to (rad).
+    angles_rad: [f64; 3],
+    trig: EulerTrig,
+}
+
+impl PoseTrig {
+    /// The sines and cosines of `pose`'s angles.
+    pub fn of(pose: &Pose) -> Self {
+        PoseTrig {
+            angles_rad: [pose.roll_rad, pose.pitch_rad, pose.yaw_rad],
+            trig: pose.trig(),
+        }
+    }
+
+    /// [`Pose::trig`] of `pose`: the kept values where its angles are the kept ones.
+    #[inline]
+    pub fn trig_for(&self, pose: &Pose) -> EulerTrig {
+        let [roll, pitch, yaw] = self.angles_rad.map(f64::to_bits);
+        if roll == pose.roll_rad.to_bits()
+            && pitch == pose.pitch_rad.to_bits()
+            && yaw == pose.yaw_rad.to_bits()
+        {
+            self.trig
+        } else {
+            pose.trig()
+        }
+    }
+
+    /// The kept sines and cosines.
+    pub fn trig(&self) -> EulerTrig {
+        self.trig
+    }
+}
+
 /// Euler-angle rates (φ̇, θ̇, ψ̇) from body rates (p, q, r): the `T_s` matrix of the classical
 /// washout. Singular at θ = ±90°; the cosine is kept away from zero.
 pub fn euler_rates_from_body_rates(
@@ -178,6 +218,42 @@ impl Pose {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pose_trig_is_taken_only_for_the_same_angles() {
+        let pose = Pose {
+            roll_rad: 0.1,
+            pitch_rad: -0.2,
+            yaw_rad: 0.3,
+            ..Pose::NEUTRAL
+        };
+        let kept = PoseTrig::of(&pose);
+        assert_eq!(kept.trig_for(&pose), pose.trig());
+        let moved = Pose { x_m: 0.5, ..pose };
+        assert_eq!(kept.trig_for(&moved), pose.trig());
+        for other in [
+            Pose {
+                yaw_rad: 0.3 + 1e-16,
+                ..pose
+            },
+            Pose {
+                roll_rad: -0.0,
+                ..Pose::NEUTRAL
+            },
+        ] {
+            let fresh = other.trig();
+            let from_kept = kept.trig_for(&other);
+            assert_eq!(from_kept, fresh);
+            assert_ne!(from_kept, kept.trig());
+        }
+        // A signed zero is another angle: its sine keeps the sign.
+        let zero = PoseTrig::of(&Pose::NEUTRAL);
+        let negative = Pose {
+            roll_rad: -0.0,
+            ..Pose::NEUTRAL
+        };
+        assert!(zero.trig_for(&negative).roll.0.is_sign_negative());
+    }
 
     #[test]
     fn rotation_matches_nalgebra_zyx() {

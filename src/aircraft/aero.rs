@@ -179,6 +179,19 @@ impl AlphaHints {
             drag: t.drag_alpha.as_ref().map_or(0, |d| d.locate(alpha_rad)),
         }
     }
+
+    /// [`AlphaHints::new`], first trying the segments of `previous` (a nearby α's): the
+    /// same segments, found with fewer steps.
+    pub(crate) fn from_previous(model: &AircraftModel, alpha_rad: f64, previous: &Self) -> Self {
+        let t = model.tables();
+        AlphaHints {
+            lift: t.lift_alpha.locate_from(alpha_rad, previous.lift),
+            drag: t
+                .drag_alpha
+                .as_ref()
+                .map_or(0, |d| d.locate_from(alpha_rad, previous.drag)),
+        }
+    }
 }
 
 /// [`forces_and_moments`] with the table segments expected from `hints`.

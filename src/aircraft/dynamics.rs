@@ -236,16 +236,33 @@ struct StepInputs {
 impl StepInputs {
     fn new(model: &AircraftModel, state: &AircraftState, controls: &Controls) -> Self {
         let density_kgpm3 = density_kgpm3(geopotential_altitude_m(state.altitude_m()));
-        Self::with_density(model, state, controls, density_kgpm3)
+        Self::with_density(model, state, controls, density_kgpm3, None)
     }
 
+    /// The inputs at `state`, the table segments searched from `previous` where given (a
+    /// nearby state's: the same segments, found with fewer steps).
     fn with_density(
         model: &AircraftModel,
         state: &AircraftState,
         controls: &Controls,
         density_kgpm3: f64,
+        previous: Option<&TableHints>,
     ) -> Self {
         let alpha_reference = AlphaReference::new(&state.velocity_body_mps);
+        let alpha = alpha_reference.alpha_rad;
+        let advance_ratio =
+            propulsion::advance_ratio(model, state.velocity_body_mps.norm(), state.prop_speed_rps);
+        let thrust_table = &model.tables().thrust_coefficient;
+        let (alpha_hints, propeller_hint) = match previous {
+            Some(p) => (
+                AlphaHints::from_previous(model, alpha, &p.alpha),
+                thrust_table.locate_from(advance_ratio, p.propeller),
+            ),
+            None => (
+                AlphaHints::new(model, alpha),
+                thrust_table.locate(advance_ratio),
+            ),
+        };
         StepInputs {
             density_kgpm3,
             deflections: deflections(model, controls),
@@ -256,17 +273,25 @@ impl StepInputs {
             ),
             alpha_reference,
             two_per_rho_disc_area: 2.0 / (density_kgpm3 * model.disc_area_m2()),
-            alpha_hints: AlphaHints::new(model, alpha_reference.alpha_rad),
-            propeller_hint: model
-                .tables()
-                .thrust_coefficient
-                .locate(propulsion::advance_ratio(
-                    model,
-                    state.velocity_body_mps.norm(),
-                    state.prop_speed_rps,
-                )),
+            alpha_hints,
+            propeller_hint,
         }
     }
+
+    /// The table segments found, for the next step's search.
+    fn hints(&self) -> TableHints {
+        TableHints {
+            alpha: self.alpha_hints,
+            propeller: self.propeller_hint,
+        }
+    }
+}
+
+/// The table segments of the last step's start, where the next step's search begins.
+#[derive(Debug, Clone, Copy)]
+struct TableHints {
+    alpha: AlphaHints,
+    propeller: usize,
 }
 
 fn evaluate(model: &AircraftModel, state: &AircraftState, controls: &Controls) -> Evaluation {
@@ -413,8 +438,8 @@ pub struct Aircraft {
     pub model: AircraftModel,
     /// The state at the current time.
     pub state: AircraftState,
-    /// Reference values for the step's density and Euler angles (`super::fastmath`); they
-    /// save work only and never change a result.
+    /// Reference values for the step's density and Euler angles (`super::fastmath`) and the
+    /// table segments the last step found; they save work only and never change a result.
     references: References,
 }
 
@@ -424,6 +449,8 @@ struct References {
     density: DensityGrid,
     roll: AngleGrid,
     yaw: AngleGrid,
+    /// The last step's table segments (none before the first step).
+    tables: Option<TableHints>,
 }
 
 impl Aircraft {
@@ -506,7 +533,14 @@ impl Aircraft {
             .references
             .density
             .density_kgpm3(geopotential_altitude_m(self.state.altitude_m()));
-        let inputs = StepInputs::with_density(m, &self.state, &controls, density);
+        let inputs = StepInputs::with_density(
+            m,
+            &self.state,
+            &controls,
+            density,
+            self.references.tables.as_ref(),
+        );
+        self.references.tables = Some(inputs.hints());
         let alpha_dot = self.state.alpha_dot_radps;
         let x0 = self.state.to_vector();
         let k1_eval = evaluate_with(m, &x0, alpha_dot, &inputs);

@@ -98,6 +98,17 @@ impl FastTable {
         i
     }
 
+    /// [`FastTable::locate`], first trying segment `hint` (a nearby x's, such as the last
+    /// step's): two comparisons where `x` lies strictly inside it, the search otherwise. The
+    /// same segment either way (a breakpoint itself is always searched for).
+    #[inline]
+    pub fn locate_from(&self, x: f64, hint: usize) -> usize {
+        match self.segments.get(hint) {
+            Some(s) if x > s.x0 && x < s.x1 => hint,
+            _ => self.locate(x),
+        }
+    }
+
     /// `y(x)`, linear between breakpoints, held constant outside them.
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {
@@ -160,5 +171,17 @@ mod tests {
             }
         }
         assert!(fast.eval(f64::NAN).is_nan() && table.eval(f64::NAN).is_nan());
+        // A hint from anywhere finds the same segment, at breakpoints and ends too.
+        let mut xs: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+        xs.extend([-2.0, -1.0, -0.2, 0.01, 0.3, 1.0, 2.0, f64::NAN]);
+        for x in xs {
+            for hint in 0..10 {
+                assert_eq!(
+                    fast.locate_from(x, hint),
+                    fast.locate(x),
+                    "x {x} hint {hint}"
+                );
+            }
+        }
     }
 }

@@ -21,7 +21,9 @@ use super::{
 };
 use crate::config::Checker;
 use crate::error::InputError;
-use crate::frames::{EulerTrig, Pose, STANDARD_GRAVITY_MPS2, euler_rates_from_body_rates};
+use crate::frames::{
+    EulerTrig, Pose, PoseTrig, STANDARD_GRAVITY_MPS2, euler_rates_from_body_rates,
+};
 use nalgebra::{SMatrix, Vector1, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -273,6 +275,8 @@ pub struct Classical<const N: usize> {
     dead_zone: Option<(DeadZoneParams, [DeadZoneAxis; 3])>,
     /// Attitude of the last output (roll, pitch, yaw), used by `L_IS` and `T_s`.
     attitude_rad: Vector3<f64>,
+    /// The sines and cosines of `attitude_rad`.
+    attitude_trig: EulerTrig,
 }
 
 /// Build a classical-family algorithm with a resolved order (2 or 3).
@@ -307,6 +311,7 @@ impl<const N: usize> Classical<N> {
             tilt_rate_radps: [0.0; 2],
             dead_zone: p.deadzone.map(|dz| (dz, [DeadZoneAxis::default(); 3])),
             attitude_rad: Vector3::zeros(),
+            attitude_trig: EulerTrig::new(0.0, 0.0, 0.0),
             params,
             dt_s,
         }
@@ -344,8 +349,8 @@ impl<const N: usize> Classical<N> {
         }
     }
 
-    /// Sines and cosines of the last commanded attitude.
-    fn attitude_trig(&self) -> EulerTrig {
+    /// Sines and cosines of `attitude_rad`, computed.
+    fn trig_of_attitude(&self) -> EulerTrig {
         let a = self.attitude_rad;
         EulerTrig::new(a.x, a.y, a.z)
     }
@@ -388,6 +393,7 @@ impl<const N: usize> Classical<N> {
                 tilt_rate_radps: tilt_rate,
                 hp_rate_radps: [rot[0][1], rot[1][1], rot[2][1]],
             },
+            pose_trig: None,
         }
     }
 }
@@ -402,13 +408,14 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
         // The rotational high-pass rests at zero rate; a sustained rate would leave the
         // constant angle u/ω_b, which is the filter's true rest state.
         self.attitude_rad = Vector3::new(self.tilt_rad[0], self.tilt_rad[1], 0.0);
-        let euler = self.euler_rates(&self.attitude_trig(), &w_s);
+        let euler = self.euler_rates(&self.trig_of_attitude(), &w_s);
         let rot: [[f64; 2]; 3] = std::array::from_fn(|i| {
             let y = self.rotational[i].reset_steady(&Vector1::new(euler[i]));
             [y[0], y[1]]
         });
         self.attitude_rad += Vector3::new(rot[0][0], rot[1][0], rot[2][0]);
-        let a_i = Self::inertial_demand(&self.attitude_trig(), &f_s);
+        self.attitude_trig = self.trig_of_attitude();
+        let a_i = Self::inertial_demand(&self.attitude_trig, &f_s);
         let mut translation: [[f64; 3]; 3] = std::array::from_fn(|i| {
             let y = self.translational[i].reset_steady(&Vector1::new(a_i[i]));
             [y[0], y[1], y[2]]
@@ -417,7 +424,9 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
             *axes = [DeadZoneAxis::default(); 3];
             translation = [[0.0; 3]; 3];
         }
-        self.compose(translation, rot, [0.0; 2])
+        let mut out = self.compose(translation, rot, [0.0; 2]);
+        out.pose_trig = Some(PoseTrig::of(&out.pose));
+        out
     }
 
     fn step(&mut self, input: &MotionSample) -> CueOutput {
@@ -442,7 +451,7 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
         let tilt_rate = self.tilt_rate_radps;
         // Rotational channel; the sines and cosines of the last attitude serve `T_s` and
         // `L_IS`.
-        let trig = self.attitude_trig();
+        let trig = self.attitude_trig;
         let euler = self.euler_rates(&trig, &w_s);
         let rot: [[f64; 2]; 3] = std::array::from_fn(|i| {
             let y = self.rotational[i].step(&Vector1::new(euler[i]));
@@ -460,8 +469,12 @@ impl<const N: usize> CueingAlgorithm for Classical<N> {
                 translation[i] = [s.position_m, s.velocity_mps, s.accel_mps2];
             }
         }
-        let out = self.compose(translation, rot, tilt_rate);
+        let mut out = self.compose(translation, rot, tilt_rate);
         self.attitude_rad = Vector3::new(out.pose.roll_rad, out.pose.pitch_rad, out.pose.yaw_rad);
+        // Those of the next step's attitude, handed on to the limiter with the pose.
+        let kept = PoseTrig::of(&out.pose);
+        self.attitude_trig = kept.trig();
+        out.pose_trig = Some(kept);
         out
     }
 

@@ -14,7 +14,7 @@ pub mod params;
 pub mod switcher;
 pub mod vestibular;
 
-use crate::frames::{Pose, STANDARD_GRAVITY_MPS2};
+use crate::frames::{Pose, PoseTrig, STANDARD_GRAVITY_MPS2};
 use nalgebra::Vector3;
 
 pub use params::{Algorithm, AlgorithmSpec, parse_list};
@@ -63,6 +63,9 @@ pub struct CueOutput {
     pub pose: Pose,
     /// Internal channel signals of this step, for plots.
     pub channels: ChannelSignals,
+    /// The sines and cosines of `pose`'s angles, where the algorithm computed them anyway:
+    /// the limiter takes them for a pose it lets through unchanged.
+    pub pose_trig: Option<PoseTrig>,
 }
 
 /// A washout algorithm, discretised for one step size.

@@ -288,6 +288,7 @@ impl Optimal {
                 tilt_rate_radps: [lat[3], lon[3]],
                 hp_rate_radps: [lat[3], lon[3], yaw[1]],
             },
+            pose_trig: None,
         }
     }
 }

@@ -25,7 +25,8 @@ pub struct SwitchableCueing {
     dt_s: f64,
     handover_radps: f64,
     handover: Option<Handover>,
-    last: CueOutput,
+    /// The pose of the last output and of the one before it.
+    last_pose: Pose,
     previous_pose: Pose,
     last_input: MotionSample,
 }
@@ -39,7 +40,7 @@ impl SwitchableCueing {
             dt_s,
             handover_radps: DEFAULT_HANDOVER_RADPS,
             handover: None,
-            last: CueOutput::default(),
+            last_pose: Pose::NEUTRAL,
             previous_pose: Pose::NEUTRAL,
             last_input: MotionSample::AT_REST,
         }
@@ -48,16 +49,16 @@ impl SwitchableCueing {
     /// Put the current algorithm at rest for `input` and drop any hand-over in progress.
     pub fn reset(&mut self, input: &MotionSample) -> CueOutput {
         self.handover = None;
-        self.last = self.algorithm.reset(input);
-        self.previous_pose = self.last.pose;
+        let out = self.algorithm.reset(input);
+        (self.last_pose, self.previous_pose) = (out.pose, out.pose);
         self.last_input = *input;
-        self.last
+        out
     }
 
     /// Replace the algorithm; the platform continues from where it is.
     pub fn switch_to(&mut self, mut algorithm: Box<dyn CueingAlgorithm>) {
         let start = algorithm.reset(&self.last_input).pose.to_array();
-        let now = self.last.pose.to_array();
+        let now = self.last_pose.to_array();
         let before = self.previous_pose.to_array();
         self.handover = Some(Handover {
             offset: std::array::from_fn(|i| now[i] - start[i]),
@@ -94,8 +95,8 @@ impl SwitchableCueing {
                 self.handover = None;
             }
         }
-        self.previous_pose = self.last.pose;
-        self.last = out;
+        self.previous_pose = self.last_pose;
+        self.last_pose = out.pose;
         self.last_input = *input;
         out
     }

@@ -147,7 +147,9 @@ impl Lane {
         } else {
             cue.pose
         };
-        let mut limited = self.limiter.apply(rig, &planned);
+        let mut limited = self
+            .limiter
+            .apply_known(rig, &planned, cue.pose_trig.as_ref());
         limited.limited = limited.pose != cue.pose;
         self.limited_steps += u64::from(limited.limited);
         let felt = self.felt.step_with_trig(rig, &limited.pose, &limited.trig);

@@ -103,7 +103,7 @@
 use super::geometry::Rig;
 use super::kinematics::leg_vectors_with_rotation;
 use super::neutral_reach::NeutralReach;
-use crate::frames::{EulerTrig, Pose};
+use crate::frames::{EulerTrig, Pose, PoseTrig};
 
 /// Why a pose is outside the workspace.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -150,16 +150,18 @@ pub fn check(rig: &Rig, pose: &Pose) -> Result<[f64; 6], Violation> {
 
 /// [`check`], skipping the joint angles (they pass) when `pose` is within `joints` (a reach
 /// at level 1, see [`super::neutral_reach`]); the same result.
-/// Also returns the sines and cosines of the pose's angles (computed on the way).
+/// Also returns the sines and cosines of the pose's angles (computed on the way, or taken from
+/// `known` where it holds them for these angles).
 fn check_near_neutral(
     rig: &Rig,
     pose: &Pose,
     joints: &NeutralReach,
+    known: Option<&PoseTrig>,
 ) -> Result<([f64; 6], EulerTrig), Violation> {
     if !pose.is_finite() {
         return Err(Violation::NotFinite);
     }
-    let trig = pose.trig();
+    let trig = known.map_or_else(|| pose.trig(), |k| k.trig_for(pose));
     let joint_angles = !joints.contains_scaled(pose, 1.0);
     check_with_rotation(rig, pose, &trig.rotation(), joint_angles).map(|l| (l, trig))
 }
@@ -1183,12 +1185,13 @@ impl WorkspaceLimiter {
         target: &Pose,
         feed_forward: bool,
         along_the_lag: bool,
+        known: Option<&PoseTrig>,
     ) -> (Pose, Checked) {
         let mut proposed = self.track(rig, target, feed_forward, along_the_lag);
         // Stage 2, leg speed: a step that moves a leg too fast is shortened along its own
         // direction by the ratio of the limit to the fastest leg's speed (leg lengths are
         // nearly linear over one step), so the pose moves at the limit without a jerk.
-        let mut checked = check_near_neutral(rig, &proposed, &self.joints_reach);
+        let mut checked = check_near_neutral(rig, &proposed, &self.joints_reach, known);
         if let (Some(v), Ok((l, _))) = (rig.leg_max_speed_mps, checked) {
             let m = v * self.dt_s;
             let fastest = (0..6)
@@ -1196,7 +1199,7 @@ impl WorkspaceLimiter {
                 .fold(0.0, f64::max);
             if fastest > m {
                 proposed = self.shorten_to_leg_limit(rig, &proposed, fastest, 0.999 * m);
-                checked = check_near_neutral(rig, &proposed, &self.joints_reach);
+                checked = check_near_neutral(rig, &proposed, &self.joints_reach, None);
             }
         }
         (proposed, checked)
@@ -1204,6 +1207,12 @@ impl WorkspaceLimiter {
 
     /// Limit a command (the module's law). A non-finite command holds the last target.
     pub fn apply(&mut self, rig: &Rig, command: &Pose) -> Limited {
+        self.apply_known(rig, command, None)
+    }
+
+    /// [`WorkspaceLimiter::apply`], taking the sines and cosines of a pose it lets through from
+    /// `known` where it holds them for that pose's angles (the same result, less work).
+    pub fn apply_known(&mut self, rig: &Rig, command: &Pose, known: Option<&PoseTrig>) -> Limited {
         let target = self.soft_target(rig, command);
         self.steps_since_hold = if command.is_finite() {
             self.steps_since_hold.saturating_add(1).min(3)
@@ -1216,11 +1225,11 @@ impl WorkspaceLimiter {
             step_max.is_some_and(|m| (0..6).any(|i| (l[i] - self.last_lengths[i]).abs() > m))
         };
         let passes = |checked: &Checked| matches!(checked, Ok((l, _)) if !too_fast(l));
-        let (mut proposed, mut checked) = self.stage_2(rig, &target, feed_forward, false);
+        let (mut proposed, mut checked) = self.stage_2(rig, &target, feed_forward, false, known);
         if !passes(&checked) {
             // The DOFs' own catch-up paths can leave a workspace that is not convex where
             // they close their gaps at different rates; the straight line may not.
-            let joint = self.stage_2(rig, &target, feed_forward, true);
+            let joint = self.stage_2(rig, &target, feed_forward, true, known);
             if passes(&joint.1) {
                 (proposed, checked) = joint;
                 self.joint_steps += 1;
@@ -1311,10 +1320,18 @@ mod tests {
                 let pose = Pose::from_array(std::array::from_fn(|_| size * next()));
                 let full = check(&rig, &pose);
                 assert_eq!(
-                    check_near_neutral(&rig, &pose, &joints).map(|(l, _)| l),
+                    check_near_neutral(&rig, &pose, &joints, None).map(|(l, _)| l),
                     full,
                     "{pose:?}"
                 );
+                // Sines and cosines handed on, for this pose or for another, change nothing.
+                for known in [PoseTrig::of(&pose), PoseTrig::of(&Pose::NEUTRAL)] {
+                    assert_eq!(
+                        check_near_neutral(&rig, &pose, &joints, Some(&known)),
+                        check_near_neutral(&rig, &pose, &joints, None),
+                        "{pose:?}"
+                    );
+                }
                 if joints.contains_scaled(&pose, 1.0) {
                     fast_checks += 1;
                 }

@@ -171,6 +171,11 @@ impl Condensed {
 /// The planner of one lane.
 pub struct WorkspacePlanner {
     legs: LegPolytope,
+    /// `|∂L_i/∂q_j|` of `legs`.
+    jacobian_abs: [[f64; 6]; 6],
+    /// How far the command's prediction can reach over the checked steps (see
+    /// [`PredictionReach`]).
+    reach: PredictionReach,
     half_width: [f64; 6],
     /// Leg speed the plan may use (m/s; infinite where the rig has no limit).
     speed_limit_mps: f64,
@@ -253,6 +258,8 @@ impl WorkspacePlanner {
         let rows = a.nrows();
         let steps_per_control = ((1.0 / (CONTROL_RATE_HZ * dt_s)).round() as u32).max(1);
         WorkspacePlanner {
+            jacobian_abs: workspace.legs.jacobian.map(|row| row.map(f64::abs)),
+            reach: PredictionReach::new(),
             legs: workspace.legs,
             half_width: workspace.half_width,
             speed_limit_mps,
@@ -389,6 +396,41 @@ impl WorkspacePlanner {
     /// Whether the command's prediction with no offset satisfies every constraint at every
     /// checked step (what the QP would find with the offset at rest at zero).
     fn prediction_inside(&self, c: &[f64; 6]) -> bool {
+        self.prediction_surely_inside(c) || self.every_prediction_inside(c)
+    }
+
+    /// A sufficient test for [`Self::prediction_inside`] that needs none of the seven
+    /// predictions: over the checked steps each predicted component lies within
+    /// `c ± (|ċ|·φ_max + |c̈ + λċ|·ψ_max)` and each predicted velocity within
+    /// `±(|ċ| + |c̈ + λċ|·max τe^(−λτ))` ([`PredictionReach`]), so where those boxes and their
+    /// images through `|J|` keep [`SURE_MARGIN`] inside every constraint, every prediction is
+    /// inside (the margin is far above the round-off of either test). It saves work only:
+    /// where it cannot tell, the predictions are checked one by one.
+    fn prediction_surely_inside(&self, c: &[f64; 6]) -> bool {
+        let l = PREDICTION_DECAY_RADPS;
+        let r = &self.reach;
+        let mut position = [0.0; 6];
+        let mut velocity = [0.0; 6];
+        for j in 0..6 {
+            let v = self.command_velocity[j].abs();
+            let b = (self.command_accel[j] + l * self.command_velocity[j]).abs();
+            position[j] = v * r.phi_max_s + b * r.psi_max_s2;
+            velocity[j] = v + b * r.ramp_max_s;
+        }
+        // NaN compares false.
+        let in_box = (0..6).all(|j| c[j].abs() + position[j] <= self.half_width[j] - SURE_MARGIN);
+        in_box
+            && (0..6).all(|i| {
+                let length = self.legs.length(i, c);
+                let spread = dot6(&self.jacobian_abs[i], &position);
+                length + spread <= self.legs.upper_m[i] - SURE_MARGIN
+                    && length - spread >= self.legs.lower_m[i] + SURE_MARGIN
+                    && dot6(&self.jacobian_abs[i], &velocity) <= self.speed_limit_mps - SURE_MARGIN
+            })
+    }
+
+    /// [`Self::prediction_inside`], each checked step's prediction computed and checked.
+    fn every_prediction_inside(&self, c: &[f64; 6]) -> bool {
         CHECKED_STEPS.iter().all(|&step| {
             let (q, v) = self.predicted(c, step as f64 * GRID_S);
             q.iter().zip(self.half_width).all(|(x, h)| x.abs() <= h)
@@ -525,6 +567,45 @@ fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// Margin (m, rad, m/s) of [`WorkspacePlanner::prediction_surely_inside`]: far above the
+/// round-off of a prediction or a linearised leg length (about 10⁻¹⁵ of quantities below
+/// 10³), far below any constraint's size.
+const SURE_MARGIN: f64 = 1e-9;
+
+/// The largest values over [`CHECKED_STEPS`] of the prediction's factors: `φ(τ)` and `ψ(τ)`
+/// (both increasing in τ) and the velocity's `τ·e^(−λτ)`, computed as the prediction computes
+/// them.
+#[derive(Debug, Clone, Copy)]
+struct PredictionReach {
+    /// max φ (s).
+    phi_max_s: f64,
+    /// max ψ (s²).
+    psi_max_s2: f64,
+    /// max τ·e^(−λτ) (s).
+    ramp_max_s: f64,
+}
+
+impl PredictionReach {
+    fn new() -> Self {
+        let l = PREDICTION_DECAY_RADPS;
+        let mut reach = PredictionReach {
+            phi_max_s: 0.0,
+            psi_max_s2: 0.0,
+            ramp_max_s: 0.0,
+        };
+        for step in CHECKED_STEPS {
+            let tau_s = step as f64 * GRID_S;
+            let e = (-l * tau_s).exp();
+            reach.phi_max_s = reach.phi_max_s.max((1.0 - e) / l);
+            reach.psi_max_s2 = reach
+                .psi_max_s2
+                .max((1.0 - (1.0 + l * tau_s) * e) / (l * l));
+            reach.ramp_max_s = reach.ramp_max_s.max(tau_s * e);
+        }
+        reach
+    }
+}
+
 fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
     (0..6).map(|j| a[j] * b[j]).sum()
 }
@@ -587,6 +668,43 @@ fn put_pair(a: &mut DMatrix<f64>, row: usize, weights: &[f64; 6], g: &DMatrix<f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The sure test never calls a prediction inside that is not, on every built-in rig, from
+    /// far inside to far outside; and it settles a fair share of the commands that are inside
+    /// (else it would save nothing).
+    #[test]
+    fn the_sure_test_implies_the_full_one() {
+        use rand::{Rng, SeedableRng};
+        for (name, _) in crate::platform::file::BUILT_IN {
+            let rig = Rig::load(name).unwrap();
+            let mut p = WorkspacePlanner::new(&rig, 1e-3);
+            let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+            let (mut sure, mut inside) = (0, 0);
+            for k in 0..20_000 {
+                // Shares of each DOF's bound from 10⁻³ to 3.
+                let share = 10f64.powf(-3.0 + 3.5 * (k % 100) as f64 / 100.0);
+                let mut next = |scale: f64| scale * share * rng.random_range(-1.0..1.0);
+                let h = p.half_width;
+                let c: [f64; 6] = std::array::from_fn(|j| next(h[j]));
+                p.command_velocity = std::array::from_fn(|j| next(2.0 * h[j]));
+                p.command_accel = std::array::from_fn(|j| next(8.0 * h[j]));
+                let full = p.every_prediction_inside(&c);
+                if p.prediction_surely_inside(&c) {
+                    assert!(
+                        full,
+                        "{name}: {c:?} {:?} {:?}",
+                        p.command_velocity, p.command_accel
+                    );
+                    sure += 1;
+                }
+                inside += usize::from(full);
+            }
+            assert!(
+                sure * 2 > inside && inside < 20_000,
+                "{name}: {sure} of {inside}"
+            );
+        }
+    }
 
     /// A command whose prediction stays inside is let through bit for bit, and the planner
     /// never engages.

@@ -478,6 +478,7 @@ impl Mpc {
                 tilt_rate_radps: [l.u_applied[1], s.u_applied[1]],
                 hp_rate_radps: [l.u_applied[2], s.u_applied[2], y.u_applied[0]],
             },
+            pose_trig: None,
         };
         (out, guarded)
     }

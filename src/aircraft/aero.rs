@@ -13,6 +13,7 @@
 //! force along body y. The coefficients' moments are about the aerodynamic reference point
 //! `r_ref` (relative to the cg); about the cg `M = q̄S(b Cl, c̄ Cm, b Cn) + r_ref × F_aero`.
 
+use super::fastmath::AngleGrid;
 use super::model::AircraftModel;
 use nalgebra::Vector3;
 
@@ -130,13 +131,14 @@ pub(crate) struct AlphaReference {
 }
 
 impl AlphaReference {
-    /// The reference for this body velocity.
-    pub(crate) fn new(velocity_body_mps: &Vector3<f64>) -> Self {
+    /// The reference for this body velocity, its `atan2` from `grid` (equal to the library
+    /// function to round-off, and a function of the velocity only).
+    pub(crate) fn new(velocity_body_mps: &Vector3<f64>, grid: &mut AngleGrid) -> Self {
         let (u, w) = (velocity_body_mps.x, velocity_body_mps.z);
         AlphaReference {
             u_mps: u,
             w_mps: w,
-            alpha_rad: w.atan2(u),
+            alpha_rad: grid.atan2(w, u),
         }
     }
 }

@@ -16,10 +16,10 @@
 //!
 //! Cost (the same equations, different round-off): each stage finds α from the step's
 //! starting α (`α = α₀ + atan δ`, [`Flow`]'s `near`), β by a short series, and its table
-//! segments from the step's start (`super::lookup`); the model keeps the reciprocals of
-//! its constants; the Euler angles and the density come from kept nearby references
-//! (`super::fastmath`); the rotation matrix is built once per evaluation and serves
-//! gravity, the NED velocity and the Euler angles. Results agree with evaluating every
+//! segments from the step's start (`super::lookup`, the search begun at the last step's);
+//! the model keeps the reciprocals of its constants; the step's starting α, the Euler angles
+//! and the density come from kept nearby references (`super::fastmath`); the rotation matrix
+//! is built once per evaluation and serves gravity, the NED velocity and the Euler angles. Results agree with evaluating every
 //! function directly to round-off (the fidelity table is unchanged to its printed digits).
 
 use super::aero::{self, AlphaHints, AlphaReference, Deflections, Flow};
@@ -236,19 +236,21 @@ struct StepInputs {
 impl StepInputs {
     fn new(model: &AircraftModel, state: &AircraftState, controls: &Controls) -> Self {
         let density_kgpm3 = density_kgpm3(geopotential_altitude_m(state.altitude_m()));
-        Self::with_density(model, state, controls, density_kgpm3, None)
+        let mut alpha_grid = AngleGrid::default();
+        Self::with_density(model, state, controls, density_kgpm3, None, &mut alpha_grid)
     }
 
     /// The inputs at `state`, the table segments searched from `previous` where given (a
-    /// nearby state's: the same segments, found with fewer steps).
+    /// nearby state's: the same segments, found with fewer steps), α from `alpha_grid`.
     fn with_density(
         model: &AircraftModel,
         state: &AircraftState,
         controls: &Controls,
         density_kgpm3: f64,
         previous: Option<&TableHints>,
+        alpha_grid: &mut AngleGrid,
     ) -> Self {
-        let alpha_reference = AlphaReference::new(&state.velocity_body_mps);
+        let alpha_reference = AlphaReference::new(&state.velocity_body_mps, alpha_grid);
         let alpha = alpha_reference.alpha_rad;
         let advance_ratio =
             propulsion::advance_ratio(model, state.velocity_body_mps.norm(), state.prop_speed_rps);
@@ -333,7 +335,8 @@ fn evaluate_with(
             0.0
         };
         let v_s = u + 2.0 * vi;
-        v_s * v_s / (flow.airspeed_mps * flow.airspeed_mps)
+        // 1/V² needs only the airspeed: it is ready before the thrust is.
+        v_s * v_s * (1.0 / (flow.airspeed_mps * flow.airspeed_mps))
     } else {
         1.0
     };
@@ -438,7 +441,7 @@ pub struct Aircraft {
     pub model: AircraftModel,
     /// The state at the current time.
     pub state: AircraftState,
-    /// Reference values for the step's density and Euler angles (`super::fastmath`) and the
+    /// Reference values for the step's α, density and Euler angles (`super::fastmath`) and the
     /// table segments the last step found; they save work only and never change a result.
     references: References,
 }
@@ -449,6 +452,8 @@ struct References {
     density: DensityGrid,
     roll: AngleGrid,
     yaw: AngleGrid,
+    /// For the angle of attack at the step's start.
+    alpha: AngleGrid,
     /// The last step's table segments (none before the first step).
     tables: Option<TableHints>,
 }
@@ -539,6 +544,7 @@ impl Aircraft {
             &controls,
             density,
             self.references.tables.as_ref(),
+            &mut self.references.alpha,
         );
         self.references.tables = Some(inputs.hints());
         let alpha_dot = self.state.alpha_dot_radps;

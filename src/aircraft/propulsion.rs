@@ -90,11 +90,13 @@ pub fn evaluate(
     )
 }
 
-/// Advance ratio `J = V/(nD)` (n held at 1 rev/s or more, V at 0 or more).
+/// Advance ratio `J = V/(nD)` (n held at 1 rev/s or more, V at 0 or more). As `V·(1/(nD))`:
+/// the reciprocal needs only the propeller speed, so it is ready before the airspeed's square
+/// root and no division waits on it.
 #[inline]
 pub(crate) fn advance_ratio(model: &AircraftModel, airspeed_mps: f64, prop_speed_rps: f64) -> f64 {
-    airspeed_mps.max(0.0)
-        / (prop_speed_rps.max(MIN_PROP_SPEED_RPS) * model.file().propeller.diameter_m)
+    let per_nd = 1.0 / (prop_speed_rps.max(MIN_PROP_SPEED_RPS) * model.file().propeller.diameter_m);
+    airspeed_mps.max(0.0) * per_nd
 }
 
 /// [`evaluate`] with the C_T and C_P tables' segment expected at `hint` (both tables share

@@ -859,6 +859,8 @@ pub struct WorkspaceLimiter {
     /// Poses within this reach pass every joint-angle check.
     joints_reach: NeutralReach,
     dt_s: f64,
+    /// `1/dt_s` (1/s): the differences per step become rates by a product, not a division.
+    per_step: f64,
     /// Whether the band widens with the gauge's growth (off behind the workspace planner,
     /// which brakes ahead of time: see [`WorkspaceLimiter::behind_planner`]).
     widening: bool,
@@ -898,6 +900,7 @@ impl WorkspaceLimiter {
             slopes: ConstraintSlopes::for_rig(rig),
             joints_reach: NeutralReach::for_level(rig, 1.0),
             dt_s,
+            per_step: 1.0 / dt_s,
             widening: true,
             limited_steps: 0,
             hard_steps: 0,
@@ -977,7 +980,7 @@ impl WorkspaceLimiter {
             self.anchored_stage_gauge(rig, command)
         };
         let growth = if rho.is_finite() && self.last_gauge.is_finite() {
-            (rho - self.last_gauge) / self.dt_s
+            (rho - self.last_gauge) * self.per_step
         } else {
             0.0
         };
@@ -1039,7 +1042,7 @@ impl WorkspaceLimiter {
     /// Stage 2: the next pose toward `target` within the speed and acceleration bounds, then
     /// through the smooth leg-speed saturation.
     fn track(&self, rig: &Rig, target: &Pose, feed_forward: bool, along_the_lag: bool) -> Pose {
-        let h = self.dt_s;
+        let (h, per_step) = (self.dt_s, self.per_step);
         let (q, r, r_prev) = (
             self.last.to_array(),
             target.to_array(),
@@ -1064,15 +1067,15 @@ impl WorkspaceLimiter {
         let next: [f64; 6] = std::array::from_fn(|i| {
             let e = r[i] - q[i];
             let v = self.velocity[i];
-            let v1 = e / h;
-            let r_dot = (r[i] - r_prev[i]) / h;
+            let v1 = e * per_step;
+            let r_dot = (r[i] - r_prev[i]) * per_step;
             // A DOF that was closing a gap lands only when that step's acceleration is within
             // LANDING_ACCEL of the target's own, and never beyond the bound (the target's
             // own may be a jump).
-            let landing = ((v1 - v) / h).abs() <= ab[i]
-                && (q[i] == r_prev[i]
-                    || ((v1 - v) / h - (r_dot - self.target_velocity[i]) / h).abs()
-                        <= LANDING_ACCEL);
+            let landing_accel = (v1 - v) * per_step;
+            let target_accel = (r_dot - self.target_velocity[i]) * per_step;
+            let landing = landing_accel.abs() <= ab[i]
+                && (q[i] == r_prev[i] || (landing_accel - target_accel).abs() <= LANDING_ACCEL);
             if v1.abs() <= vb[i] && landing {
                 return r[i];
             }
@@ -1093,7 +1096,6 @@ impl WorkspaceLimiter {
             // Not while a held target (a non-finite command) stands in for the target, nor on
             // the two steps after: the held target's velocity drops to 0, then makes up the
             // step it missed, then returns (accelerations of −v/Δt, 2v/Δt, −v/Δt), no motion.
-            let target_accel = (r_dot - self.target_velocity[i]) / h;
             let ff = if feed_forward && target_accel.abs() <= FEED_FORWARD_ACCEL.min(ab[i]) {
                 target_accel
             } else {
@@ -1255,11 +1257,11 @@ impl WorkspaceLimiter {
             self.limited_steps += 1;
         }
         let (q, q_prev) = (pose.to_array(), self.last.to_array());
-        self.velocity = std::array::from_fn(|i| (q[i] - q_prev[i]) / self.dt_s);
+        self.velocity = std::array::from_fn(|i| (q[i] - q_prev[i]) * self.per_step);
         self.last = pose;
         self.last_lengths = lengths;
         let (r, r_prev) = (target.to_array(), self.last_target.to_array());
-        self.target_velocity = std::array::from_fn(|i| (r[i] - r_prev[i]) / self.dt_s);
+        self.target_velocity = std::array::from_fn(|i| (r[i] - r_prev[i]) * self.per_step);
         self.last_target = target;
         Limited {
             pose,

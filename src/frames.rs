@@ -110,7 +110,8 @@ impl PoseTrig {
         }
     }
 
-    /// The kept sines and cosines.
+    /// The kept sines and cosines, unchecked: those of the angles given to
+    /// [`PoseTrig::of`] ([`PoseTrig::trig_for`] checks a pose's).
     pub fn trig(&self) -> EulerTrig {
         self.trig
     }

@@ -19,8 +19,9 @@
 //! segments from the step's start (`super::lookup`, the search begun at the last step's);
 //! the model keeps the reciprocals of its constants; the step's starting α, the Euler angles
 //! and the density come from kept nearby references (`super::fastmath`); the rotation matrix
-//! is built once per evaluation and serves gravity, the NED velocity and the Euler angles. Results agree with evaluating every
-//! function directly to round-off (the fidelity table is unchanged to its printed digits).
+//! is built once per evaluation and serves gravity, the NED velocity and the Euler angles.
+//! Results agree with evaluating every function directly to round-off (the fidelity table
+//! is unchanged to its printed digits).
 
 use super::aero::{self, AlphaHints, AlphaReference, Deflections, Flow};
 use super::atmosphere::{density_kgpm3, geopotential_altitude_m};

@@ -41,8 +41,11 @@ pub(crate) fn inverse_sqrt_near_one(s: f64) -> f64 {
 
 /// Spacing of the reference angles of [`AngleGrid`] (rad).
 const GRID_RAD: f64 = 1.0 / 64.0;
-/// tan(GRID_RAD/2): within it the grid angle is the nearest one.
-const HALF_GRID_TAN: f64 = 0.007_812_658_949_600_5;
+/// tan(GRID_RAD/2) = 0.007 812 658 949 600 008, less 10⁻¹⁴: a grid angle is taken only for
+/// an angle within half a spacing of it, so only the nearest one ever is, and a result does
+/// not depend on the grid kept (within about 10⁻¹⁴ rad of a midpoint neither neighbour is,
+/// and the library function answers).
+const HALF_GRID_TAN: f64 = 0.007_812_658_949_59;
 
 /// `atan2(y, x)` as `g + atan δ`, `δ = tan(θ − g) = (y cos g − x sin g)/(x cos g + y sin g)`,
 /// with `g` the multiple of 1/64 rad nearest the angle (so |δ| ≤ tan(1/128)); the grid angle
@@ -175,6 +178,31 @@ mod tests {
             a += 0.000_37;
         }
         assert!(grid.atan2(f64::NAN, 1.0).is_nan());
+    }
+
+    /// Near a midpoint between two grid angles the result is the same whichever neighbour
+    /// is kept, or none.
+    #[test]
+    fn atan2_has_no_history_at_midpoints() {
+        let at = |g: f64| {
+            let mut grid = AngleGrid::default();
+            grid.atan2(g.sin(), g.cos());
+            grid
+        };
+        for k in [-150, -7, -1, 0, 1, 3, 64, 149] {
+            let mid = (k as f64 + 0.5) * GRID_RAD;
+            for d in [0.0, 1e-16, 1e-15, 5e-15, 1e-14, 2e-14, 1e-13, 1e-12] {
+                for a in [mid - d, mid + d] {
+                    let (y, x) = (3.0 * a.sin(), 3.0 * a.cos());
+                    let fresh = AngleGrid::default().atan2(y, x);
+                    let low = at(mid - 0.5 * GRID_RAD).atan2(y, x);
+                    let high = at(mid + 0.5 * GRID_RAD).atan2(y, x);
+                    assert_eq!(low.to_bits(), fresh.to_bits(), "{a}");
+                    assert_eq!(high.to_bits(), fresh.to_bits(), "{a}");
+                    assert!((fresh - y.atan2(x)).abs() <= 4e-16, "{a}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -77,8 +77,8 @@ impl FastTable {
         }
     }
 
-    /// The segment whose interval holds `x` (the first or last outside the table), for
-    /// [`FastTable::eval_near`].
+    /// The segment whose interval `(x₀, x₁]` holds `x` (the first or last outside the table),
+    /// for [`FastTable::eval_near`].
     #[inline]
     pub fn locate(&self, x: f64) -> usize {
         if x <= self.x_first {
@@ -94,6 +94,11 @@ impl FastTable {
         // the cells are no wider than the closest breakpoints, a few more when capped).
         while i + 1 < self.segments.len() && self.segments[i].x1 < x {
             i += 1;
+        }
+        // An x a few ulp below a breakpoint can round onto the cell that starts there: the
+        // segment is then the one before (x₀ < x ≤ x₁ always holds for the one returned).
+        while i > 0 && x <= self.segments[i].x0 {
+            i -= 1;
         }
         i
     }
@@ -171,16 +176,32 @@ mod tests {
             }
         }
         assert!(fast.eval(f64::NAN).is_nan() && table.eval(f64::NAN).is_nan());
-        // A hint from anywhere finds the same segment, at breakpoints and ends too.
-        let mut xs: Vec<f64> = rows.iter().map(|r| r[0]).collect();
-        xs.extend([-2.0, -1.0, -0.2, 0.01, 0.3, 1.0, 2.0, f64::NAN]);
+        // The segment found holds x, and a hint from anywhere finds the same one: at the
+        // breakpoints and a few ulp either side of them (where the grid cell rounds), at the
+        // ends, at NaN.
+        let mut xs: Vec<f64> = vec![-2.0, -1.0, -0.2, 0.01, 0.3, 1.0, 2.0, f64::NAN];
+        for r in &rows {
+            let (mut below, mut above) = (r[0], r[0]);
+            xs.push(r[0]);
+            for _ in 0..4 {
+                below = below.next_down();
+                above = above.next_up();
+                xs.extend([below, above]);
+            }
+            // The band where x − x_first rounds onto the breakpoint's own cell.
+            for d in [1e-17, 5e-17, 1e-16, 2e-16, 5e-16, 1e-15] {
+                xs.extend([r[0] - d, r[0] + d]);
+            }
+        }
+        let last = fast.segments.len() - 1;
         for x in xs {
+            let i = fast.locate(x);
+            let s = &fast.segments[i];
+            let holds = x > s.x0 && x <= s.x1;
+            let beyond = (x <= fast.x_first && i == 0) || (x >= fast.x_last && i == last);
+            assert!(holds || beyond || x.is_nan(), "x {x}: segment {i} {s:?}");
             for hint in 0..10 {
-                assert_eq!(
-                    fast.locate_from(x, hint),
-                    fast.locate(x),
-                    "x {x} hint {hint}"
-                );
+                assert_eq!(fast.locate_from(x, hint), i, "x {x} hint {hint}");
             }
         }
     }

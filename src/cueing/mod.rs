@@ -64,7 +64,7 @@ pub struct CueOutput {
     /// Internal channel signals of this step, for plots.
     pub channels: ChannelSignals,
     /// The sines and cosines of `pose`'s angles, where the algorithm computed them anyway:
-    /// the limiter takes them for a pose it lets through unchanged.
+    /// the limiter takes them for a pose whose angles it lets through unchanged.
     pub pose_trig: Option<PoseTrig>,
 }
 

@@ -1295,6 +1295,40 @@ mod tests {
         vec![base, uneven, tight, margin, low]
     }
 
+    /// Sines and cosines handed to the limiter change nothing: the same commands through
+    /// `apply`, through `apply_known` with the command's own and with another pose's give the
+    /// same results, from inside the workspace to far outside it (every stage acting), on
+    /// every variant.
+    #[test]
+    fn handed_on_trig_changes_no_result() {
+        for rig in rig_variants() {
+            let dt = 1e-3;
+            let mut plain = WorkspaceLimiter::new(&rig, &Pose::NEUTRAL, dt);
+            let mut own = plain.clone();
+            let mut other = plain.clone();
+            for k in 0..6000 {
+                let t = k as f64 * dt;
+                let size = 0.02 + 0.3 * (0.5 * t).sin().abs();
+                let command =
+                    Pose::from_array(std::array::from_fn(|j| size * (1.3 * t + j as f64).sin()));
+                let expected = plain.apply(&rig, &command);
+                let kept = PoseTrig::of(&command);
+                assert_eq!(
+                    own.apply_known(&rig, &command, Some(&kept)),
+                    expected,
+                    "{k}"
+                );
+                let stale = PoseTrig::of(&Pose::from_array([0.01; 6]));
+                assert_eq!(
+                    other.apply_known(&rig, &command, Some(&stale)),
+                    expected,
+                    "{k}"
+                );
+            }
+            assert!(plain.limited_steps > 0, "the limiter acted");
+        }
+    }
+
     /// The fast paths give what the full tests give: `check_near_neutral` the same lengths or
     /// violation as `check`, and a command inside the knee reach the gauge `stage_gauge`
     /// computes, on random poses from far inside to far outside, for every variant.

@@ -173,6 +173,12 @@ pub(crate) struct AlphaHints {
 }
 
 impl AlphaHints {
+    /// No segments: a search from these starts from scratch.
+    pub(crate) const NONE: AlphaHints = AlphaHints {
+        lift: usize::MAX,
+        drag: usize::MAX,
+    };
+
     /// The segments holding `alpha_rad`.
     pub(crate) fn new(model: &AircraftModel, alpha_rad: f64) -> Self {
         let t = model.tables();

@@ -238,34 +238,30 @@ impl StepInputs {
     fn new(model: &AircraftModel, state: &AircraftState, controls: &Controls) -> Self {
         let density_kgpm3 = density_kgpm3(geopotential_altitude_m(state.altitude_m()));
         let mut alpha_grid = AngleGrid::default();
-        Self::with_density(model, state, controls, density_kgpm3, None, &mut alpha_grid)
+        Self::with_density(
+            model,
+            state,
+            controls,
+            density_kgpm3,
+            &TableHints::NONE,
+            &mut alpha_grid,
+        )
     }
 
-    /// The inputs at `state`, the table segments searched from `previous` where given (a
-    /// nearby state's: the same segments, found with fewer steps), α from `alpha_grid`.
+    /// The inputs at `state`, the table segments searched from `previous` (a nearby state's:
+    /// the same segments, found with fewer steps), α from `alpha_grid`.
     fn with_density(
         model: &AircraftModel,
         state: &AircraftState,
         controls: &Controls,
         density_kgpm3: f64,
-        previous: Option<&TableHints>,
+        previous: &TableHints,
         alpha_grid: &mut AngleGrid,
     ) -> Self {
         let alpha_reference = AlphaReference::new(&state.velocity_body_mps, alpha_grid);
         let alpha = alpha_reference.alpha_rad;
         let advance_ratio =
             propulsion::advance_ratio(model, state.velocity_body_mps.norm(), state.prop_speed_rps);
-        let thrust_table = &model.tables().thrust_coefficient;
-        let (alpha_hints, propeller_hint) = match previous {
-            Some(p) => (
-                AlphaHints::from_previous(model, alpha, &p.alpha),
-                thrust_table.locate_from(advance_ratio, p.propeller),
-            ),
-            None => (
-                AlphaHints::new(model, alpha),
-                thrust_table.locate(advance_ratio),
-            ),
-        };
         StepInputs {
             density_kgpm3,
             deflections: deflections(model, controls),
@@ -276,8 +272,11 @@ impl StepInputs {
             ),
             alpha_reference,
             two_per_rho_disc_area: 2.0 / (density_kgpm3 * model.disc_area_m2()),
-            alpha_hints,
-            propeller_hint,
+            alpha_hints: AlphaHints::from_previous(model, alpha, &previous.alpha),
+            propeller_hint: model
+                .tables()
+                .thrust_coefficient
+                .locate_from(advance_ratio, previous.propeller),
         }
     }
 
@@ -295,6 +294,20 @@ impl StepInputs {
 struct TableHints {
     alpha: AlphaHints,
     propeller: usize,
+}
+
+impl TableHints {
+    /// No segments (before the first step): the searches start from scratch.
+    const NONE: TableHints = TableHints {
+        alpha: AlphaHints::NONE,
+        propeller: usize::MAX,
+    };
+}
+
+impl Default for TableHints {
+    fn default() -> Self {
+        TableHints::NONE
+    }
 }
 
 fn evaluate(model: &AircraftModel, state: &AircraftState, controls: &Controls) -> Evaluation {
@@ -455,8 +468,8 @@ struct References {
     yaw: AngleGrid,
     /// For the angle of attack at the step's start.
     alpha: AngleGrid,
-    /// The last step's table segments (none before the first step).
-    tables: Option<TableHints>,
+    /// The last step's table segments ([`TableHints::NONE`] before the first step).
+    tables: TableHints,
 }
 
 impl Aircraft {
@@ -544,10 +557,10 @@ impl Aircraft {
             &self.state,
             &controls,
             density,
-            self.references.tables.as_ref(),
+            &self.references.tables,
             &mut self.references.alpha,
         );
-        self.references.tables = Some(inputs.hints());
+        self.references.tables = inputs.hints();
         let alpha_dot = self.state.alpha_dot_radps;
         let x0 = self.state.to_vector();
         let k1_eval = evaluate_with(m, &x0, alpha_dot, &inputs);

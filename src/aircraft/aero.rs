@@ -64,7 +64,7 @@ impl Flow {
     /// `δ = tan(α − α_ref) = (w u_ref − u w_ref)/(u u_ref + w w_ref)`, and for |δ| ≤ 0.01
     /// `atan δ = δ − δ³/3 + δ⁵/5 − δ⁷/7` (the next term, δ⁹/9 ≤ 1.2·10⁻¹⁹, is below
     /// round-off), otherwise `atan2(w, u)` — so α equals `atan2(w, u)` to round-off without
-    /// calling it in every RK4 stage.
+    /// calling it in every derivative evaluation of a step.
     #[inline(always)]
     pub(crate) fn near(
         velocity_body_mps: &Vector3<f64>,
@@ -165,7 +165,7 @@ pub fn forces_and_moments(
 }
 
 /// Where α was in the CL(α) and ΔCD(α) tables at a nearby α (the step's start), so each
-/// RK4 stage finds its table segment with two comparisons ([`super::lookup`]).
+/// evaluation of the step finds its table segment with two comparisons ([`super::lookup`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct AlphaHints {
     lift: usize,

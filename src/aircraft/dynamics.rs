@@ -1,5 +1,7 @@
 //! Nonlinear 6-DOF rigid-body equations of motion in body axes over a flat, non-rotating
-//! Earth (NED), quaternion attitude, integrated with classical RK4 at a fixed step.
+//! Earth (NED), quaternion attitude, integrated at a fixed step by the two-step
+//! Adams–Bashforth method (one derivative evaluation a step) or classical RK4 (four); see
+//! [`Integrator`].
 //!
 //! `v̇ = F/m + Rᵀg − ω × v`, `ω̇ = I⁻¹(M − ω × Iω)`, `q̇ = ½ q ⊗ (0, ω)`, `ṗ = R v`,
 //! plus the engine power lag and the propeller speed (see [`super::propulsion`]).
@@ -12,7 +14,7 @@
 //! relative density change < 10⁻⁵), the surface deflections and the commanded engine power
 //! (they depend only on the controls, held constant over the step).
 //! The α̇ used by the `α̇` derivatives is taken from the previous step's derivative and held
-//! through the RK4 stages, so the equations stay explicit.
+//! through the step (each RK4 stage), so the equations stay explicit.
 //!
 //! Cost (the same equations, different round-off): each stage finds α from the step's
 //! starting α (`α = α₀ + atan δ`, [`Flow`]'s `near`), β by a short series, and its table
@@ -448,6 +450,53 @@ fn rotation_matrix(w: f64, i: f64, j: f64, k: f64) -> Matrix3<f64> {
     )
 }
 
+/// The fixed-step method that advances the state `x` by `h` with `ẋ = f(x, u)`, the controls
+/// `u` held over the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Two-step Adams–Bashforth, `x₁ = x₀ + h(3/2 f₀ − 1/2 f₋₁)`: one evaluation a step
+    /// (the one that gives the step's outputs), local error `5/12 h³ x⃛`, stable on the real
+    /// axis for `hλ ≥ −1`. It is what JSBSim integrates its translational rates with (at
+    /// 120 Hz, `FGPropagate`). `f₋₁` was evaluated with the last step's controls, so a
+    /// control that jumps would act on the state half a step early (`h/2` times the jump's
+    /// change of `f`): a step on which a control moves by more than
+    /// [`CONTROL_JUMP`] of its travel is an RK4 step instead, as are the first step, a step
+    /// after the state was set from outside and a step of another length (the method needs
+    /// a last step of the same length, on the same trajectory).
+    #[default]
+    AdamsBashforth2,
+    /// Classical fourth-order Runge–Kutta: four evaluations a step, local error `O(h⁵)`,
+    /// stable on the real axis for `hλ ≥ −2.78`.
+    RungeKutta4,
+}
+
+/// A control's change in one step (in its normalised units: throttle 0–1, surfaces −1–1)
+/// beyond which [`Integrator::AdamsBashforth2`] takes an RK4 step: a scripted step or a jump
+/// of the stick. A change below it acts on the state half a step early, `h/2` times its
+/// change of `f`: for the c172's elevator at 50 m/s and 1 kHz, `q̄S c̄ C_mδe δ/I_yy · h/2`,
+/// about 5·10⁻⁶ rad/s of pitch rate for a change of 0.1 % of travel (an estimate from the
+/// coefficients). `tests/integrator_accuracy.rs` flies a stick sampled every 20 ms, steps of
+/// up to 0.6 % of travel, both ways.
+pub const CONTROL_JUMP: f64 = 0.001;
+
+/// What the two-step method keeps of the last step: its derivative `f₋₁`, its length and the
+/// state it ended in (a different state at the next step means it was set from outside).
+#[derive(Debug, Clone, Copy)]
+struct LastStep {
+    derivative: StateVector,
+    dt_s: f64,
+    end: AircraftState,
+    controls: Controls,
+}
+
+/// Whether no control moved by more than [`CONTROL_JUMP`] from `a` to `b`.
+fn controls_close(a: &Controls, b: &Controls) -> bool {
+    (a.throttle - b.throttle).abs() <= CONTROL_JUMP
+        && (a.elevator - b.elevator).abs() <= CONTROL_JUMP
+        && (a.aileron - b.aileron).abs() <= CONTROL_JUMP
+        && (a.rudder - b.rudder).abs() <= CONTROL_JUMP
+}
+
 /// The aircraft: model, state, and the fixed-step integrator.
 #[derive(Debug, Clone)]
 pub struct Aircraft {
@@ -455,6 +504,10 @@ pub struct Aircraft {
     pub model: AircraftModel,
     /// The state at the current time.
     pub state: AircraftState,
+    /// The method [`Aircraft::step`] integrates with.
+    pub integrator: Integrator,
+    /// The last step, for the two-step method (none before the first step).
+    last_step: Option<LastStep>,
     /// Reference values for the step's α, density and Euler angles (`super::fastmath`) and the
     /// table segments the last step found; they save work only and never change a result.
     references: References,
@@ -478,8 +531,16 @@ impl Aircraft {
         Aircraft {
             model,
             state,
+            integrator: Integrator::default(),
+            last_step: None,
             references: References::default(),
         }
+    }
+
+    /// This aircraft integrated with `integrator`.
+    pub fn with_integrator(mut self, integrator: Integrator) -> Self {
+        self.integrator = integrator;
+        self
     }
 
     /// Outputs at the current state for these controls (no time passes).
@@ -544,7 +605,7 @@ impl Aircraft {
     }
 
     /// Returns the outputs at the start of the step (time t), then advances the state to
-    /// t + dt with RK4 under constant controls.
+    /// t + dt under constant controls with [`Aircraft::integrator`].
     pub fn step(&mut self, controls: &Controls, dt_s: f64) -> AircraftOutputs {
         let controls = controls.sanitized();
         let m = &self.model;
@@ -568,11 +629,21 @@ impl Aircraft {
         let outputs = self.outputs_from(&k1_eval, euler);
         let m = &self.model;
         let k1 = k1_eval.derivative;
-        let stage = |x: StateVector| evaluate_with(m, &x, alpha_dot, &inputs).derivative;
-        let k2 = stage(x0 + k1 * (0.5 * dt_s));
-        let k3 = stage(x0 + k2 * (0.5 * dt_s));
-        let k4 = stage(x0 + k3 * dt_s);
-        let x1 = x0 + (k1 + (k2 + k3) * 2.0 + k4) * (dt_s / 6.0);
+        let last = self.last_step.filter(|l| {
+            l.dt_s == dt_s && l.end == self.state && controls_close(&l.controls, &controls)
+        });
+        let x1 = match (self.integrator, last) {
+            (Integrator::AdamsBashforth2, Some(last)) => {
+                x0 + (k1 * 1.5 - last.derivative * 0.5) * dt_s
+            }
+            _ => {
+                let stage = |x: StateVector| evaluate_with(m, &x, alpha_dot, &inputs).derivative;
+                let k2 = stage(x0 + k1 * (0.5 * dt_s));
+                let k3 = stage(x0 + k2 * (0.5 * dt_s));
+                let k4 = stage(x0 + k3 * dt_s);
+                x0 + (k1 + (k2 + k3) * 2.0 + k4) * (dt_s / 6.0)
+            }
+        };
         // α̇ = (u ẇ − w u̇)/(u² + w²) from the start-of-step derivative.
         let (u, w) = (
             self.state.velocity_body_mps.x,
@@ -581,6 +652,12 @@ impl Aircraft {
         let uw2 = (u * u + w * w).max(1e-6);
         let new_alpha_dot = (u * k1[index::W] - w * k1[index::U]) / uw2;
         self.state = AircraftState::from_vector(&x1, new_alpha_dot);
+        self.last_step = Some(LastStep {
+            derivative: k1,
+            dt_s,
+            end: self.state,
+            controls,
+        });
         outputs
     }
 }

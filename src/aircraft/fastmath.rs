@@ -26,7 +26,7 @@ pub(crate) fn asin(s: f64) -> f64 {
     }
 }
 
-/// `1/√s` for `s` near 1 (a quaternion's squared norm inside an RK4 step, `s = 1 + ε` with
+/// `1/√s` for `s` near 1 (a quaternion's squared norm within a step, `s = 1 + ε` with
 /// |ε| ~ 10⁻⁸): `1 − ε/2 + 3ε²/8 − 5ε³/16` for |ε| ≤ 10⁻⁵ (the next term, 35ε⁴/128, is
 /// below 3·10⁻²¹), otherwise `1/√s`.
 #[inline(always)]

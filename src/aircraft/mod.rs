@@ -10,6 +10,6 @@ pub mod model;
 pub mod propulsion;
 pub mod trim;
 
-pub use dynamics::{Aircraft, AircraftOutputs, AircraftState, Controls};
+pub use dynamics::{Aircraft, AircraftOutputs, AircraftState, Controls, Integrator};
 pub use model::AircraftModel;
 pub use trim::{Trim, TrimError, trim};

@@ -37,9 +37,9 @@ fn smooth(trimmed: &Controls, t_s: f64) -> Controls {
     c
 }
 
-/// [`smooth`] read as a stick sampled every 20 ms: steps of up to about 0.4 % of travel
-/// (elevator), below [`washout::aircraft::dynamics::CONTROL_JUMP`], so the two-step method
-/// runs through them.
+/// [`smooth`] read as a stick sampled every 20 ms: steps of up to 0.6 % of travel (aileron);
+/// most are above [`washout::aircraft::dynamics::CONTROL_JUMP`] (RK4 steps there), those near
+/// the sines' turning points below it (the two-step method runs through them).
 fn staircase(trimmed: &Controls, t_s: f64) -> Controls {
     smooth(trimmed, (t_s / 0.02).floor() * 0.02)
 }

@@ -475,8 +475,8 @@ pub enum Integrator {
 /// of the stick. A change below it acts on the state half a step early, `h/2` times its
 /// change of `f`: for the c172's elevator at 50 m/s and 1 kHz, `q̄S c̄ C_mδe δ/I_yy · h/2`,
 /// about 5·10⁻⁶ rad/s of pitch rate for a change of 0.1 % of travel (an estimate from the
-/// coefficients). `tests/integrator_accuracy.rs` flies a stick sampled every 20 ms, steps of
-/// up to 0.6 % of travel, both ways.
+/// coefficients). `tests/integrator_accuracy.rs` flies a stick sampled every 20 ms (steps of
+/// up to 0.6 % of travel, on both sides of this bound).
 pub const CONTROL_JUMP: f64 = 0.001;
 
 /// What the two-step method keeps of the last step: its derivative `f₋₁`, its length and the

@@ -2,7 +2,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use washout::aircraft::{Aircraft, AircraftModel, trim};
+use washout::aircraft::{Aircraft, AircraftModel, Integrator, trim};
 use washout::cueing::{MotionSample, parse_list};
 use washout::frames::Pose;
 use washout::pipeline::{AircraftSource, Flight};
@@ -14,8 +14,13 @@ fn stages(c: &mut Criterion) {
     let rig = Rig::load("default").unwrap();
     let t0 = trim(&model, 50.0, 1000.0).unwrap();
     let mut aircraft = Aircraft::new(model.clone(), t0.state);
-    c.bench_function("aircraft step (RK4, 1 ms)", |b| {
+    c.bench_function("aircraft step (two-step Adams–Bashforth, 1 ms)", |b| {
         b.iter(|| black_box(aircraft.step(&t0.controls, dt)))
+    });
+    let mut aircraft_rk4 =
+        Aircraft::new(model.clone(), t0.state).with_integrator(Integrator::RungeKutta4);
+    c.bench_function("aircraft step (RK4, 1 ms)", |b| {
+        b.iter(|| black_box(aircraft_rk4.step(&t0.controls, dt)))
     });
     let sample = MotionSample {
         specific_force_mps2: nalgebra::Vector3::new(0.5, 0.2, -9.5),

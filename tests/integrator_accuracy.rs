@@ -37,11 +37,17 @@ fn smooth(trimmed: &Controls, t_s: f64) -> Controls {
     c
 }
 
-/// [`smooth`] read as a stick sampled every 20 ms: steps of up to 0.6 % of travel (aileron);
-/// most are above [`washout::aircraft::dynamics::CONTROL_JUMP`] (RK4 steps there), those near
-/// the sines' turning points below it (the two-step method runs through them).
+/// [`smooth`] read as a stick sampled every 20 ms: steps of up to 0.0063 (aileron), all but
+/// a few of them with some control above [`washout::aircraft::dynamics::CONTROL_JUMP`], so
+/// RK4 steps there.
 fn staircase(trimmed: &Controls, t_s: f64) -> Controls {
     smooth(trimmed, (t_s / 0.02).floor() * 0.02)
+}
+
+/// [`smooth`] read every 2 ms: steps of at most 0.00063 (aileron), every one below
+/// [`washout::aircraft::dynamics::CONTROL_JUMP`], so the two-step method runs through them.
+fn fine_staircase(trimmed: &Controls, t_s: f64) -> Controls {
+    smooth(trimmed, (t_s / 0.002).floor() * 0.002)
 }
 
 /// The flight's controls as a function of the trimmed controls and time (s).
@@ -99,27 +105,31 @@ fn largest_differences(a: &[AircraftOutputs], b: &[AircraftOutputs]) -> [f64; 5]
     d
 }
 
-/// Both methods at 1 kHz against RK4 at 10 kHz, on control steps (where AB2 takes RK4
-/// steps), on smooth controls and on a sampled stick's small steps (where it runs through).
-/// AB2 is no further from the reference than RK4 (both are set mostly by the α̇ the
-/// aerodynamics holds from the last step, a lag of one step: see
-/// [`the_two_step_method_is_second_order`]), and both stay below a tenth of what a pilot can
-/// feel (the otolith threshold is about 0.05 m/s², the semicircular canals' about
-/// 0.002–0.004 rad/s: the reference sheet's vestibular section).
+/// Both methods at 1 kHz against RK4 at 10 kHz, on control steps and a stick sampled every
+/// 20 ms (where AB2 takes RK4 steps at the changes), on smooth controls and a stick sampled
+/// every 2 ms (changes below the jump bound, which AB2 runs through). Both stay below a tenth
+/// of what a pilot can feel (the otolith threshold is about 0.05 m/s², the semicircular
+/// canals' about 0.002–0.004 rad/s: the reference sheet's vestibular section). Where AB2 takes
+/// RK4 steps at the changes, and on smooth controls, it is no further from the reference than
+/// RK4 (both are set mostly by the α̇ the aerodynamics holds from the last step, a lag of one
+/// step: see [`the_two_step_method_is_second_order`]). On the 2 ms staircase it is: it
+/// applies each small step half a step early, as it would a smooth motion (printed).
 #[test]
 fn both_integrators_at_1_khz_match_a_ten_times_finer_rk4_flight() {
     let (rk4, ab2) = (Integrator::RungeKutta4, Integrator::AdamsBashforth2);
     let seconds = 30.0;
-    let schedules: [(&str, Schedule); 3] = [
-        ("steps", stepped),
-        ("smooth", smooth),
-        ("staircase", staircase),
+    // Each schedule, and whether AB2 is checked to be no further from the reference than RK4.
+    let schedules: [(&str, Schedule, bool); 4] = [
+        ("steps", stepped, true),
+        ("staircase", staircase, true),
+        ("smooth", smooth, true),
+        ("fine staircase", fine_staircase, false),
     ];
     // Specific force (m/s²), body rates (rad/s), airspeed (m/s), altitude (m), angles (rad).
     let bounds = [5e-3, 3e-4, 2e-3, 1e-2, 1e-3];
     for name in ["c172", "navion"] {
         let model = AircraftModel::load(name).unwrap();
-        for (label, schedule) in schedules {
+        for (label, schedule, against_rk4) in schedules {
             let reference = fly(&model, rk4, schedule, 1000, 10, seconds);
             let e_rk4 =
                 largest_differences(&fly(&model, rk4, schedule, 1000, 1, seconds), &reference);
@@ -137,7 +147,7 @@ fn both_integrators_at_1_khz_match_a_ten_times_finer_rk4_flight() {
                     e_ab2[i]
                 );
                 assert!(
-                    e_ab2[i] <= 1.25 * e_rk4[i],
+                    !against_rk4 || e_ab2[i] <= 1.25 * e_rk4[i],
                     "{name}, {label}: AB2's {what} off by {} against RK4's {}",
                     e_ab2[i],
                     e_rk4[i]
@@ -209,7 +219,7 @@ fn the_two_step_method_is_second_order() {
                 );
                 if label == "no α̇" && integrator == Integrator::AdamsBashforth2 {
                     assert!(
-                        ratio > 3.3,
+                        (3.3..6.0).contains(&ratio),
                         "{what}: AB2's error ratio {ratio} on halving the step"
                     );
                 }
@@ -218,8 +228,8 @@ fn the_two_step_method_is_second_order() {
     }
 }
 
-/// A state set from outside restarts the method: the next step is the one a fresh aircraft
-/// takes from that state, bit for bit.
+/// A state set from outside restarts the two-step method: the next step is the one a fresh
+/// aircraft takes from that state, bit for bit.
 #[test]
 fn a_state_set_from_outside_restarts_the_two_step_method() {
     let model = AircraftModel::load("c172").unwrap();
@@ -242,8 +252,80 @@ fn a_state_set_from_outside_restarts_the_two_step_method() {
             "state {k} after the state was set"
         );
     }
-    // A step of another length restarts it too.
-    let (a, b) = (flown.step(&c, 0.002), fresh.step(&c, 0.002));
-    assert_eq!(a, b);
-    assert_eq!(flown.state, fresh.state);
+}
+
+/// One step of `aircraft` changed by `change`, and of its clone switched to RK4: whether the
+/// two end in the same state bit for bit (the outputs, from before the step, always agree).
+fn steps_as_rk4(
+    aircraft: &Aircraft,
+    change: impl Fn(&mut Aircraft),
+    controls: &Controls,
+    dt_s: f64,
+) -> bool {
+    let mut two_step = aircraft.clone();
+    change(&mut two_step);
+    let mut rk4 = two_step.clone();
+    rk4.integrator = Integrator::RungeKutta4;
+    let (a, b) = (two_step.step(controls, dt_s), rk4.step(controls, dt_s));
+    assert_eq!(a, b, "the outputs come before the step");
+    two_step.state == rk4.state
+}
+
+/// Which steps are two-step ones: an aircraft and its clone switched to RK4 take the same
+/// step where the method must restart (a control jump, a step of another length, the
+/// attitude set to the same rotation as `−q`) and different ones where it runs (steady
+/// controls, a change below the jump bound).
+#[test]
+fn the_two_step_method_runs_only_where_its_last_step_serves() {
+    let model = AircraftModel::load("c172").unwrap();
+    let t = trim(&model, 50.0, 1000.0).unwrap();
+    let mut flown = Aircraft::new(model, t.state);
+    let mut c = t.controls;
+    c.elevator -= 0.05;
+    for _ in 0..300 {
+        flown.step(&c, 0.001);
+    }
+    let unchanged = |_: &mut Aircraft| {};
+    let jump = washout::aircraft::dynamics::CONTROL_JUMP;
+    let with = |f: fn(&mut Controls, f64)| {
+        let mut changed = c;
+        f(&mut changed, jump);
+        changed
+    };
+    let small = with(|c, j| c.elevator += 0.5 * j);
+    let elevator = with(|c, j| c.elevator += 2.0 * j);
+    let throttle = with(|c, j| c.throttle += 2.0 * j);
+    let rudder = with(|c, j| c.rudder -= 2.0 * j);
+    assert!(
+        !steps_as_rk4(&flown, unchanged, &c, 0.001),
+        "steady controls"
+    );
+    assert!(
+        !steps_as_rk4(&flown, unchanged, &small, 0.001),
+        "a change below the bound"
+    );
+    assert!(
+        steps_as_rk4(&flown, unchanged, &elevator, 0.001),
+        "an elevator jump"
+    );
+    assert!(
+        steps_as_rk4(&flown, unchanged, &throttle, 0.001),
+        "a throttle jump"
+    );
+    assert!(
+        steps_as_rk4(&flown, unchanged, &rudder, 0.001),
+        "a rudder jump"
+    );
+    assert!(
+        steps_as_rk4(&flown, unchanged, &c, 0.002),
+        "a step of another length"
+    );
+    let negated = |a: &mut Aircraft| {
+        let q = a.state.attitude.into_inner();
+        a.state.attitude = nalgebra::UnitQuaternion::new_unchecked(-q);
+    };
+    assert!(
+        steps_as_rk4(&flown, negated, &c, 0.001),
+        "the attitude set as −q"
+    );
 }

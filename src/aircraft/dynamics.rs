@@ -220,7 +220,7 @@ pub fn deflections(model: &AircraftModel, controls: &Controls) -> Deflections {
     }
 }
 
-/// What stays constant through one step's four derivative evaluations.
+/// What stays constant through one step's derivative evaluations (one, or RK4's four).
 #[derive(Debug, Clone, Copy)]
 struct StepInputs {
     density_kgpm3: f64,
@@ -459,10 +459,10 @@ pub enum Integrator {
     /// axis for `hλ ≥ −1`. It is what JSBSim integrates its translational rates with (at
     /// 120 Hz, `FGPropagate`). `f₋₁` was evaluated with the last step's controls, so a
     /// control that jumps would act on the state half a step early (`h/2` times the jump's
-    /// change of `f`): a step on which a control moves by more than
-    /// [`CONTROL_JUMP`] of its travel is an RK4 step instead, as are the first step, a step
-    /// after the state was set from outside and a step of another length (the method needs
-    /// a last step of the same length, on the same trajectory).
+    /// change of `f`): a step on which a control moves by more than [`CONTROL_JUMP`] is an
+    /// RK4 step instead, as are the first step, a step from a state other than the one the
+    /// last step ended in (set from outside; compared bit for bit) and a step of another
+    /// length (the method needs a last step of the same length, on the same trajectory).
     #[default]
     AdamsBashforth2,
     /// Classical fourth-order Runge–Kutta: four evaluations a step, local error `O(h⁵)`,
@@ -470,23 +470,43 @@ pub enum Integrator {
     RungeKutta4,
 }
 
-/// A control's change in one step (in its normalised units: throttle 0–1, surfaces −1–1)
-/// beyond which [`Integrator::AdamsBashforth2`] takes an RK4 step: a scripted step or a jump
+/// A control's change in one step, in its normalised units (throttle 0…1, surfaces −1…1: a
+/// thousandth of the throttle's range, half a thousandth of a surface's), beyond which [`Integrator::AdamsBashforth2`] takes an RK4 step: a scripted step or a jump
 /// of the stick. A change below it acts on the state half a step early, `h/2` times its
 /// change of `f`: for the c172's elevator at 50 m/s and 1 kHz, `q̄S c̄ C_mδe δ/I_yy · h/2`,
-/// about 5·10⁻⁶ rad/s of pitch rate for a change of 0.1 % of travel (an estimate from the
-/// coefficients). `tests/integrator_accuracy.rs` flies a stick sampled every 20 ms (steps of
-/// up to 0.6 % of travel, on both sides of this bound).
+/// about 5·10⁻⁶ rad/s of pitch rate for a change of 0.001 (an estimate from the
+/// coefficients). `tests/integrator_accuracy.rs` flies sampled sticks with steps above and
+/// below this bound.
 pub const CONTROL_JUMP: f64 = 0.001;
 
-/// What the two-step method keeps of the last step: its derivative `f₋₁`, its length and the
-/// state it ended in (a different state at the next step means it was set from outside).
+/// What the two-step method keeps of the last step: its derivative `f₋₁`, its length, its
+/// controls and the state it ended in (as the integrator's vector and α̇; a different state at
+/// the next step, bit for bit, means it was set from outside).
 #[derive(Debug, Clone, Copy)]
 struct LastStep {
     derivative: StateVector,
     dt_s: f64,
-    end: AircraftState,
+    end: StateVector,
+    end_alpha_dot_radps: f64,
     controls: Controls,
+}
+
+impl LastStep {
+    /// Whether the next step, from `x0` (α̇ `alpha_dot_radps`) with length `dt_s` and
+    /// `controls`, continues this one: the two-step method may use its derivative.
+    fn continued_by(
+        &self,
+        x0: &StateVector,
+        alpha_dot_radps: f64,
+        dt_s: f64,
+        controls: &Controls,
+    ) -> bool {
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        same(self.dt_s, dt_s)
+            && same(self.end_alpha_dot_radps, alpha_dot_radps)
+            && x0.iter().zip(self.end.iter()).all(|(a, b)| same(*a, *b))
+            && controls_close(&self.controls, controls)
+    }
 }
 
 /// Whether no control moved by more than [`CONTROL_JUMP`] from `a` to `b`.
@@ -500,7 +520,9 @@ fn controls_close(a: &Controls, b: &Controls) -> bool {
 /// The aircraft: model, state, and the fixed-step integrator.
 #[derive(Debug, Clone)]
 pub struct Aircraft {
-    /// The aircraft's data in SI units.
+    /// The aircraft's data in SI units. Changing it between steps keeps the last step's
+    /// derivative, of the model before, for the two-step method's next step: fly another
+    /// model with a new [`Aircraft`].
     pub model: AircraftModel,
     /// The state at the current time.
     pub state: AircraftState,
@@ -629,9 +651,9 @@ impl Aircraft {
         let outputs = self.outputs_from(&k1_eval, euler);
         let m = &self.model;
         let k1 = k1_eval.derivative;
-        let last = self.last_step.filter(|l| {
-            l.dt_s == dt_s && l.end == self.state && controls_close(&l.controls, &controls)
-        });
+        let last = self
+            .last_step
+            .filter(|l| l.continued_by(&x0, alpha_dot, dt_s, &controls));
         let x1 = match (self.integrator, last) {
             (Integrator::AdamsBashforth2, Some(last)) => {
                 x0 + (k1 * 1.5 - last.derivative * 0.5) * dt_s
@@ -655,7 +677,8 @@ impl Aircraft {
         self.last_step = Some(LastStep {
             derivative: k1,
             dt_s,
-            end: self.state,
+            end: self.state.to_vector(),
+            end_alpha_dot_radps: new_alpha_dot,
             controls,
         });
         outputs

@@ -1,6 +1,6 @@
-//! The aircraft's integrators against a reference: the same flight, with control steps in
-//! every axis, flown with Adams–Bashforth 2 and RK4 at the simulation rate, and with RK4 at a
-//! ten times shorter step as the reference. What the pilot feels (specific force at the head,
+//! The aircraft's integrators against a reference: the same flights (control steps in every
+//! axis, smooth controls, sampled sticks) flown with Adams–Bashforth 2 and RK4 at the
+//! simulation rate, and with RK4 at a ten times shorter step as the reference. What the pilot feels (specific force at the head,
 //! body rates) and where the aircraft goes (airspeed, altitude, attitude) are compared at
 //! every step of the coarse flights.
 

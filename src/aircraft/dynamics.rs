@@ -471,9 +471,9 @@ pub enum Integrator {
 }
 
 /// A control's change in one step, in its normalised units (throttle 0…1, surfaces −1…1: a
-/// thousandth of the throttle's range, half a thousandth of a surface's), beyond which [`Integrator::AdamsBashforth2`] takes an RK4 step: a scripted step or a jump
-/// of the stick. A change below it acts on the state half a step early, `h/2` times its
-/// change of `f`: for the c172's elevator at 50 m/s and 1 kHz, `q̄S c̄ C_mδe δ/I_yy · h/2`,
+/// thousandth of the throttle's range, half a thousandth of a surface's), beyond which
+/// [`Integrator::AdamsBashforth2`] takes an RK4 step: a scripted step or a jump of the stick.
+/// A change below it acts on the state half a step early, `h/2` times its change of `f`: for the c172's elevator at 50 m/s and 1 kHz, `q̄S c̄ C_mδe δ/I_yy · h/2`,
 /// about 5·10⁻⁶ rad/s of pitch rate for a change of 0.001 (an estimate from the
 /// coefficients). `tests/integrator_accuracy.rs` flies sampled sticks with steps above and
 /// below this bound.
@@ -651,14 +651,18 @@ impl Aircraft {
         let outputs = self.outputs_from(&k1_eval, euler);
         let m = &self.model;
         let k1 = k1_eval.derivative;
-        let last = self
-            .last_step
-            .filter(|l| l.continued_by(&x0, alpha_dot, dt_s, &controls));
-        let x1 = match (self.integrator, last) {
-            (Integrator::AdamsBashforth2, Some(last)) => {
-                x0 + (k1 * 1.5 - last.derivative * 0.5) * dt_s
-            }
-            _ => {
+        // The last step's derivative, where the two-step method may use it (borrowed: the
+        // record is some 260 bytes).
+        let last = match self.integrator {
+            Integrator::AdamsBashforth2 => self
+                .last_step
+                .as_ref()
+                .filter(|l| l.continued_by(&x0, alpha_dot, dt_s, &controls)),
+            Integrator::RungeKutta4 => None,
+        };
+        let x1 = match last {
+            Some(last) => x0 + (k1 * 1.5 - last.derivative * 0.5) * dt_s,
+            None => {
                 let stage = |x: StateVector| evaluate_with(m, &x, alpha_dot, &inputs).derivative;
                 let k2 = stage(x0 + k1 * (0.5 * dt_s));
                 let k3 = stage(x0 + k2 * (0.5 * dt_s));
